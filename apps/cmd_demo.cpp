@@ -1,0 +1,5 @@
+// `elbow demo`: placeholder until the material law lands (same session).
+#include "apps/commands.hpp"
+namespace elbow::app {
+void register_demo_command(CLI::App&) {}
+}  // namespace elbow::app

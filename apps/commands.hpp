@@ -1,0 +1,13 @@
+#pragma once
+// Each group of subcommands registers itself on the top-level CLI11 app.
+// A command's callback throws elbow::InputError / elbow::NotConverged; main maps them to exit codes.
+#include <CLI/CLI.hpp>
+
+namespace elbow::app {
+
+void register_material_command(CLI::App& app);     // cmd_material.cpp
+void register_block_command(CLI::App& app);        // cmd_block.cpp
+void register_equilibrium_commands(CLI::App& app); // cmd_solve.cpp: import-table, solve ...
+void register_demo_command(CLI::App& app);         // cmd_demo.cpp
+
+}  // namespace elbow::app

@@ -1,0 +1,35 @@
+// elbow: command-line entry point. Exit codes: 0 ok, 2 bad input, 3 not converged/untrusted, 1 internal.
+#include <cstdio>
+#include <exception>
+
+#include "apps/commands.hpp"
+#include "fe_core/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"elbow: continuum-mechanical elbow simulator (biceps/triceps FE, force tables, equilibrium)"};
+  app.require_subcommand(1);
+  elbow::app::register_material_command(app);
+  elbow::app::register_block_command(app);
+  elbow::app::register_equilibrium_commands(app);
+  elbow::app::register_demo_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "elbow: error: %s\n", e.what());
+    return 2;
+  } catch (const elbow::InputError& e) {
+    std::fprintf(stderr, "elbow: error: %s\n", e.what());
+    return 2;
+  } catch (const elbow::NotConverged& e) {
+    std::fprintf(stderr, "elbow: not converged: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "elbow: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,1 @@
+// Placeholder translation unit; the equilibrium engine follows in this session.

@@ -1,0 +1,81 @@
+#pragma once
+// Muscle–tendon mixture law (MODEL.md §3–4): isochoric Mooney–Rivlin + Markert passive
+// fibre + Hatze/Günther active fibre, blended by the tissue fractions gamma^M, gamma^ST.
+//
+// Stateless: MuscleParams is a plain struct validated once (MuscleLaw's constructor);
+// evaluate() maps (tissue point, C) to energy, PK2 stress and material tangent.
+// The incompressibility term -p (J - 1) is NOT part of the material: the mixed element
+// adds it, so S here is the constitutive part only.
+//
+// Voigt convention (used by every kernel): index order 11, 22, 33, 12, 23, 13.
+//   S_v = [S11, S22, S33, S12, S23, S13],  E_v = [E11, E22, E33, 2E12, 2E23, 2E13],
+//   with E = (C - I)/2, and the tangent D satisfies dS_v = D dE_v (D = 2 dS/dC, symmetric).
+#include <Eigen/Dense>
+
+namespace elbow::fe {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Table 1 of the paper (MPa unless noted) plus the fibre pre-stretch of MODEL.md §4.
+struct MuscleParams {
+  double c1_M_MPa, c2_M_MPa, c3_M_MPa, c4_M;  // muscle tissue
+  double c1_T_MPa, c2_T_MPa, c3_T_MPa, c4_T;  // tendon tissue
+  double dW_asc, dW_desc, nu_asc, nu_desc;    // force–length width/steepness
+  double lambda_opt;                          // optimal fibre stretch
+  double S_max_MPa;                           // maximal active stress
+  double lambda_pre_M = 1.0;                  // fibre pre-stretch of muscle tissue (MODEL.md §4)
+
+  static MuscleParams biceps();   // Table 1, biceps column, lambda_pre = 1
+  static MuscleParams triceps();  // Table 1, triceps column, lambda_pre = 1
+  // Throws elbow::InputError naming the first offending parameter.
+  void validate() const;
+};
+
+// What the material needs to know of a material point (no element, no DoFs).
+struct TissuePoint {
+  double gamma_M = 1.0;  // 1 muscle, 0 tendon, in between: transition zone
+  int gamma_ST = 0;      // 1: other isotropic soft tissue (fat), 0 otherwise
+  Vec3 a0{1.0, 0.0, 0.0};  // unit fibre direction in the reference configuration
+};
+
+// Energy, stress and tangent split by contribution; the totals are what kernels use.
+struct MaterialResponse {
+  double psi_MPa = 0.0;   // total energy density Ψ_iso + (1-γST)(Ψ_pas + α γM Ψ_act)
+  Mat3 S = Mat3::Zero();  // total constitutive PK2 stress (MPa)
+  Mat6 D = Mat6::Zero();  // total tangent in Voigt form (MPa), dS_v = D dE_v
+  Mat3 S_iso = Mat3::Zero(), S_passive = Mat3::Zero(), S_active = Mat3::Zero();
+  double fibre_stretch = 1.0;  // λ = λ_pre(γM) sqrt(I4)
+};
+
+class MuscleLaw {
+ public:
+  // Validates params and alpha (alpha in [0,1], finite); throws elbow::InputError.
+  MuscleLaw(const MuscleParams& params, double alpha);
+
+  // C: right Cauchy–Green tensor (symmetric, det > 0). Also valid for J != 1.
+  MaterialResponse evaluate(const TissuePoint& point, const Mat3& C) const;
+
+  // Fibre stretch λ_pre(γM) sqrt(a0·C a0) without the full evaluation.
+  double fibre_stretch(const TissuePoint& point, const Mat3& C) const;
+
+  const MuscleParams& params() const { return params_; }
+  double alpha() const { return alpha_; }
+
+ private:
+  MuscleParams params_;
+  double alpha_;
+};
+
+// Uniaxial, laterally free, incompressible response along the fibre (for `elbow material`
+// and Fig. 1): F = diag(L, L^-1/2, L^-1/2) with a0 = e1, pressure from σ22 = σ33 = 0.
+// Computed from the 3D law above, not from a separate 1D formula.
+struct UniaxialStress {
+  double stretch;
+  double sigma_iso_MPa, sigma_passive_MPa, sigma_active_MPa, sigma_total_MPa;
+};
+UniaxialStress uniaxial_fibre_stress(const MuscleLaw& law, const TissuePoint& point, double stretch);
+
+}  // namespace elbow::fe

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs exactly what elbow's build and tests need, from Debian 12's archive. Idempotent.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libsuitesparse-dev libnlopt-dev libhdf5-dev
+  libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+  libgtest-dev libbenchmark-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=""; [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
