@@ -1,0 +1,107 @@
+#include "fe_core/mixed_element.hpp"
+
+namespace elbow::fe {
+namespace {
+
+using Mat6x81 = Eigen::Matrix<double, 6, n_element_u_dofs>;
+
+// Voigt pairs in the order 11, 22, 33, 12, 23, 13 (material.hpp).
+constexpr int voigt_i[6] = {0, 1, 2, 0, 1, 0};
+constexpr int voigt_j[6] = {0, 1, 2, 1, 2, 2};
+
+inline Vec6 to_voigt_stress(const Mat3& A) { return {A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)}; }
+
+// δE_v = B δu with δE = sym(Fᵀ ∇₀δu) and engineering shears (Bonet & Wood, ch. 7).
+inline void strain_displacement(const Mat3& F, const Mat27x3& G, Mat6x81& B) {
+  for (int a = 0; a < n_hex27_nodes; ++a) {
+    const Eigen::RowVector3d g = G.row(a);
+    for (int k = 0; k < 3; ++k) {
+      const int col = 3 * a + k;
+      B(0, col) = F(k, 0) * g[0];
+      B(1, col) = F(k, 1) * g[1];
+      B(2, col) = F(k, 2) * g[2];
+      B(3, col) = F(k, 0) * g[1] + F(k, 1) * g[0];
+      B(4, col) = F(k, 1) * g[2] + F(k, 2) * g[1];
+      B(5, col) = F(k, 0) * g[2] + F(k, 2) * g[0];
+    }
+  }
+}
+
+// Tangent of the pressure term S_p = −p J C⁻¹ in Voigt form:
+// ∂S_p/∂E = −p J (C⁻¹ ⊗ C⁻¹ − 2 𝕀_{C⁻¹}), 𝕀_ijkl = ½(C⁻¹_ik C⁻¹_jl + C⁻¹_il C⁻¹_jk) (Holzapfel eq. 6.166).
+inline Mat6 pressure_tangent(const Mat3& Ci, double pJ) {
+  Mat6 D;
+  for (int I = 0; I < 6; ++I)
+    for (int K = 0; K < 6; ++K) {
+      const int i = voigt_i[I], j = voigt_j[I], k = voigt_i[K], l = voigt_j[K];
+      D(I, K) = -pJ * (Ci(i, j) * Ci(k, l) - (Ci(i, k) * Ci(j, l) + Ci(i, l) * Ci(j, k)));
+    }
+  return D;
+}
+
+}  // namespace
+
+ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissue, const Mat27x3& X,
+                                const Mat27x3& x, const Vec8& p, ElementVector& R, ElementMatrix* K) {
+  const GaussRule27& rule = gauss_rule27();
+  ElementKinematics kin;
+  kin.min_J = std::numeric_limits<double>::infinity();
+  R.setZero();
+  if (K) K->setZero();
+  Mat6x81 B;
+  for (int g = 0; g < n_gauss_points; ++g) {
+    const Mat3 J0 = X.transpose() * rule.dN_dxi[g];  // ∂X/∂ξ
+    const double dV = J0.determinant() * rule.weight[g];
+    const Mat27x3 G = rule.dN_dxi[g] * J0.inverse();  // ∂N/∂X
+    const Mat3 F = x.transpose() * G;                 // MODEL.md §3: F = ∂x/∂X
+    const double J = F.determinant();
+    kin.min_J = std::min(kin.min_J, J);
+    if (!(J > 0.0)) {
+      kin.valid = false;
+      continue;
+    }
+    const Mat3 C = F.transpose() * F;
+    const Mat3 Ci = C.inverse();
+    const double p_g = rule.Np[g].dot(p);
+    const MaterialResponse m = law.evaluate(tissue_point(tissue, g), C);
+    const Mat3 S = m.S - p_g * J * Ci;  // S_total = S_material − p J C⁻¹ (paper eq. 3)
+
+    strain_displacement(F, G, B);
+    const Vec6 Sv = to_voigt_stress(S);
+    const Vec6 Civ = to_voigt_stress(Ci);
+    R.head<n_element_u_dofs>().noalias() += (B.transpose() * Sv) * dV;
+    const Eigen::Matrix<double, n_element_u_dofs, 1> BtCi = B.transpose() * Civ;
+    R.tail<n_hex8_nodes>() -= (J - 1.0) * dV * rule.Np[g];  // −∫ δp (J − 1) dV
+
+    if (!K) continue;
+    const Mat6 D = m.D + pressure_tangent(Ci, p_g * J);
+    const Mat6x81 DB = D * B;
+    K->topLeftCorner<n_element_u_dofs, n_element_u_dofs>().noalias() += dV * (B.transpose() * DB);
+    // Geometric stiffness: (∇₀N_a · S ∇₀N_b) δ_ik.
+    const Eigen::Matrix<double, 27, 27> Kgeo = dV * (G * S * G.transpose());
+    for (int a = 0; a < n_hex27_nodes; ++a)
+      for (int b = 0; b < n_hex27_nodes; ++b)
+        for (int k = 0; k < 3; ++k) (*K)(3 * a + k, 3 * b + k) += Kgeo(a, b);
+    // ∂R_u/∂p = −∫ J Bᵀ C⁻¹ N_p dV, and R_p's linearisation is its transpose (δJ = J C⁻¹ : δE).
+    const Eigen::Matrix<double, n_element_u_dofs, n_hex8_nodes> Kup = (-J * dV) * BtCi * rule.Np[g].transpose();
+    K->topRightCorner<n_element_u_dofs, n_hex8_nodes>() += Kup;
+    K->bottomLeftCorner<n_hex8_nodes, n_element_u_dofs>() += Kup.transpose();
+  }
+  return kin;
+}
+
+ElementPointValues element_point_values(const MuscleLaw& law, const ElementTissue& tissue, const Mat27x3& X,
+                                        const Mat27x3& x) {
+  const GaussRule27& rule = gauss_rule27();
+  ElementPointValues out;
+  for (int g = 0; g < n_gauss_points; ++g) {
+    const Mat3 J0 = X.transpose() * rule.dN_dxi[g];
+    const Mat3 F = x.transpose() * (rule.dN_dxi[g] * J0.inverse());
+    out.J[g] = F.determinant();
+    out.dV[g] = J0.determinant() * rule.weight[g];
+    out.fibre_stretch[g] = law.fibre_stretch(tissue_point(tissue, g), F.transpose() * F);
+  }
+  return out;
+}
+
+}  // namespace elbow::fe

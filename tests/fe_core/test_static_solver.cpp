@@ -1,0 +1,206 @@
+// Global solves: homogeneous closed forms, rigid-body motion, a patch test on a distorted
+// mesh, Newton's quadratic convergence, and mesh convergence of a non-homogeneous problem.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "fe_core/mesh.hpp"
+#include "fe_core/mixed_element.hpp"
+#include "fe_core/static_solver.hpp"
+
+using namespace elbow::fe;
+
+namespace {
+
+void set_uniform_fibres(Mesh& mesh, const Vec3& a0) {
+  for (auto& t : mesh.tissue)
+    for (auto& f : t.fibre) f = a0.normalized();
+}
+
+// Closed form of the uniaxial, laterally free, incompressible Cauchy stress along the
+// fibre (MODEL.md §3 with λ_pre = 1): Mooney–Rivlin + Markert + α S_max f(λ).
+double uniaxial_sigma_closed_form(const MuscleParams& m, double alpha, double lambda) {
+  const double iso = 2.0 * (lambda * lambda - 1.0 / lambda) * (m.c1_M_MPa + m.c2_M_MPa / lambda);
+  const double pas = lambda >= 1.0 ? m.c3_M_MPa * (std::pow(lambda, m.c4_M) - 1.0) : 0.0;
+  const bool asc = lambda <= m.lambda_opt;
+  const double x = std::abs((lambda / m.lambda_opt - 1.0) / (asc ? m.dW_asc : m.dW_desc));
+  const double act = m.S_max_MPa * std::exp(-std::pow(x, asc ? m.nu_asc : m.nu_desc));
+  return iso + pas + alpha * act;
+}
+
+double max_abs_J_error(const StaticSolver& solver) {
+  double err = 0.0;
+  const Mesh& mesh = solver.mesh();
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    Mat27x3 x;
+    for (int a = 0; a < 27; ++a) x.row(a) = solver.node_position(mesh.elements[e][a]).transpose();
+    const ElementPointValues v = element_point_values(solver.law(), mesh.tissue[e], mesh.element_coordinates(e), x);
+    for (double J : v.J) err = std::max(err, std::abs(J - 1.0));
+  }
+  return err;
+}
+
+}  // namespace
+
+// A pure-muscle block stretched along its fibres with symmetry conditions on three faces:
+// the reaction equals σ(λ)·A_current, and J = 1 at every Gauss point.
+TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
+  const Vec3 size(5.0, 4.0, 10.0);
+  for (const MuscleParams& params : {MuscleParams::biceps(), MuscleParams::triceps()}) {
+    for (double lambda : {0.85, 1.2, 1.35, 1.5}) {
+      const double alpha = 0.7;
+      Mesh mesh = box_mesh(size, {1, 1, 2});
+      const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
+      std::vector<DirichletSet> sets{{mesh.face_nodes(GridFace::xi_min), {true, false, false}},
+                                     {mesh.face_nodes(GridFace::eta_min), {false, true, false}},
+                                     {mesh.face_nodes(GridFace::zeta_min), {false, false, true}},
+                                     {top, {false, false, true}}};
+      StaticSolver solver(std::move(mesh), sets, MuscleLaw(params, 0.0));
+      const LoadFunction load = [&](double s) {
+        const double l = 1.0 + s * (lambda - 1.0);
+        return Load{{identity_map(), identity_map(), identity_map(),
+                     [l](const Vec3& X) { return Vec3(X[0], X[1], l * X[2]); }},
+                    MuscleLaw(params, s * alpha)};
+      };
+      const PathReport rep = solver.solve_path(load, 0.0, 1.0);
+      ASSERT_TRUE(rep.converged) << rep.failure;
+      const double area_current = size[0] * size[1] / lambda;
+      const double expected = uniaxial_sigma_closed_form(params, alpha, lambda) * area_current;
+      const double force = solver.reaction_N(top)[2];
+      EXPECT_NEAR(force / expected, 1.0, 1e-8) << "lambda " << lambda << " force " << force;
+      EXPECT_LT(max_abs_J_error(solver), 1e-10);
+    }
+  }
+}
+
+// A rigid rotation and translation of the whole boundary: interior nodes follow it
+// exactly and every reaction vanishes (passive, no pre-stretch: the rest state is stress-free).
+TEST(StaticSolver, RigidBodyMotionGivesZeroStress) {
+  Mesh mesh = box_mesh(Vec3(6, 6, 6), {2, 2, 2});
+  std::vector<int> boundary;
+  for (GridFace f : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max, GridFace::zeta_min,
+                     GridFace::zeta_max})
+    for (int n : mesh.face_nodes(f)) boundary.push_back(n);
+  std::sort(boundary.begin(), boundary.end());
+  boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+  const MuscleLaw law(MuscleParams::triceps(), 0.0);
+  StaticSolver solver(mesh, {{boundary}}, law, {}, {0});
+  const Vec3 axis(1, 2, 3), pivot(1, -2, 0.5), shift(3, -1, 2);
+  const double angle = 70.0 * M_PI / 180.0;
+  const LoadFunction load = [&](double s) { return Load{{rigid_motion(axis, s * angle, pivot, s * shift)}, law}; };
+  const PathReport rep = solver.solve_path(load, 0.0, 1.0);
+  ASSERT_TRUE(rep.converged) << rep.failure;
+  const PositionMap rigid = rigid_motion(axis, angle, pivot, shift);
+  double err = 0.0;
+  for (int n = 0; n < solver.mesh().n_nodes(); ++n) err = std::max(err, (solver.node_position(n) - rigid(mesh.X[n])).norm());
+  EXPECT_LT(err, 1e-9);
+  EXPECT_LT(solver.reaction_N(boundary).norm(), 1e-9);
+  EXPECT_LT(solver.residual().head(3 * mesh.n_nodes()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(solver.state().tail(mesh.n_pressure_nodes).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// Patch test: a homogeneous deformation prescribed on the boundary of a mesh whose interior
+// nodes are randomly displaced is reproduced exactly inside, with a uniform pressure.
+TEST(StaticSolver, PatchTestOnDistortedMesh) {
+  Mesh mesh = box_mesh(Vec3(6, 6, 6), {3, 3, 3});
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-0.25, 0.25);  // element size 2 mm, nodes 1 mm apart
+  std::vector<bool> on_boundary(mesh.n_nodes(), false);
+  for (GridFace f : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max, GridFace::zeta_min,
+                     GridFace::zeta_max})
+    for (int n : mesh.face_nodes(f)) on_boundary[n] = true;
+  std::vector<int> boundary;
+  for (int n = 0; n < mesh.n_nodes(); ++n) {
+    if (on_boundary[n]) boundary.push_back(n);
+    else mesh.X[n] += Vec3(u(rng), u(rng), u(rng));
+  }
+  set_uniform_fibres(mesh, Vec3(1, 1, 2));
+  for (auto& t : mesh.tissue) t.gamma_M = 0.8;
+  MuscleParams params = MuscleParams::biceps();
+  params.lambda_pre_M = 1.1;
+  const MuscleLaw law(params, 0.6);
+  Mat3 F0;
+  F0 << 1.2, 0.1, 0.0, 0.0, 1.0, 0.15, 0.05, 0.0, 1.0;
+  F0 /= std::cbrt(F0.determinant());  // isochoric
+  const double p0 = 0.02;
+  Eigen::VectorXd U0 = Eigen::VectorXd::Zero(3 * mesh.n_nodes() + mesh.n_pressure_nodes);
+  U0[3 * mesh.n_nodes()] = p0;  // the held pressure node
+  StaticSolver solver(mesh, {{boundary}}, law, {}, {0});
+  solver.set_state(U0);
+  const LoadFunction load = [&](double s) {
+    const Mat3 Fs = Mat3::Identity() + s * (F0 - Mat3::Identity());
+    return Load{{[Fs](const Vec3& X) { return Vec3(Fs * X); }}, law};
+  };
+  // Start from a state with the pressure held at p0 in equilibrium: it is not stress-free,
+  // so the path is solved from s = 0 first.
+  ASSERT_TRUE(solver.solve_path(load, 0.0, 0.0).converged);
+  const PathReport rep = solver.solve_path(load, 0.0, 1.0);
+  ASSERT_TRUE(rep.converged) << rep.failure;
+  double err = 0.0;
+  for (int n = 0; n < mesh.n_nodes(); ++n) err = std::max(err, (solver.node_position(n) - F0 * mesh.X[n]).norm());
+  EXPECT_LT(err, 1e-9);
+  const Eigen::VectorXd p = solver.state().tail(mesh.n_pressure_nodes);
+  EXPECT_LT((p.array() - p0).abs().maxCoeff(), 1e-9);
+  EXPECT_LT(max_abs_J_error(solver), 1e-10);
+}
+
+namespace {
+
+// A block clamped at its base, its top sheared and stretched, fibres inclined by 30°,
+// activation ramped with the load: a non-homogeneous finite-strain state.
+struct ShearResult {
+  Vec3 top_reaction_N;
+  PathReport report;
+};
+
+ShearResult solve_sheared_block(int refinement) {
+  Mesh mesh = box_mesh(Vec3(10, 10, 20), {refinement, refinement, 2 * refinement});
+  set_uniform_fibres(mesh, Vec3(std::sin(M_PI / 6), 0, std::cos(M_PI / 6)));
+  const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
+  const std::vector<DirichletSet> sets{{mesh.face_nodes(GridFace::zeta_min)}, {top}};
+  const MuscleParams params = MuscleParams::biceps();
+  StaticSolver solver(std::move(mesh), sets, MuscleLaw(params, 0.0));
+  const LoadFunction load = [&](double s) {
+    return Load{{identity_map(), rigid_motion(Vec3(0, 1, 0), 0.0, Vec3::Zero(), s * Vec3(4.0, 0.0, 5.0))},
+                MuscleLaw(params, 0.5 * s)};
+  };
+  ShearResult r;
+  r.report = solver.solve_path(load, 0.0, 1.0);
+  r.top_reaction_N = solver.reaction_N(top);
+  return r;
+}
+
+}  // namespace
+
+TEST(StaticSolver, NewtonConvergesQuadratically) {
+  const ShearResult r = solve_sheared_block(2);
+  ASSERT_TRUE(r.report.converged) << r.report.failure;
+  const std::vector<double>& h = r.report.last.residual_history;
+  ASSERT_GE(h.size(), 3u);
+  // Observed order log(r_{k+1}/r_k) / log(r_k/r_{k−1}) over the iterates above round-off.
+  double best_order = 0.0;
+  for (std::size_t k = 1; k + 1 < h.size(); ++k) {
+    if (h[k + 1] < 1e-9 * h[0] || h[k] >= h[k - 1]) continue;
+    best_order = std::max(best_order, std::log(h[k + 1] / h[k]) / std::log(h[k] / h[k - 1]));
+  }
+  EXPECT_GT(best_order, 1.8) << "residuals: " << ::testing::PrintToString(h);
+  // And the final residual is far below the first.
+  EXPECT_LT(h.back(), 1e-10 * h.front());
+}
+
+TEST(StaticSolver, NonHomogeneousShearConvergesUnderMeshRefinement) {
+  const ShearResult r1 = solve_sheared_block(1), r2 = solve_sheared_block(2), r4 = solve_sheared_block(4);
+  ASSERT_TRUE(r1.report.converged && r2.report.converged && r4.report.converged);
+  const double d12 = (r1.top_reaction_N - r2.top_reaction_N).norm();
+  const double d24 = (r2.top_reaction_N - r4.top_reaction_N).norm();
+  RecordProperty("force_h1", std::to_string(r1.top_reaction_N.norm()));
+  RecordProperty("force_h2", std::to_string(r2.top_reaction_N.norm()));
+  RecordProperty("force_h4", std::to_string(r4.top_reaction_N.norm()));
+  std::printf("sheared block |F|: h=1 %.6f  h=1/2 %.6f  h=1/4 %.6f N; successive differences %.3e %.3e\n",
+              r1.top_reaction_N.norm(), r2.top_reaction_N.norm(), r4.top_reaction_N.norm(), d12, d24);
+  EXPECT_LT(d24, 0.5 * d12);                                // the differences shrink under refinement
+  EXPECT_LT(d24 / r4.top_reaction_N.norm(), 1e-2);           // the finest two agree to 1 %
+  EXPECT_GT(r4.top_reaction_N.norm(), 1.0);                  // and the problem is not trivial
+}
