@@ -46,6 +46,8 @@ struct MaterialResponse {
   double psi_MPa = 0.0;   // total energy density Ψ_iso + (1-γST)(Ψ_pas + α γM Ψ_act)
   Mat3 S = Mat3::Zero();  // total constitutive PK2 stress (MPa)
   Mat6 D = Mat6::Zero();  // total tangent in Voigt form (MPa), dS_v = D dE_v
+  // Contributions with their mixture weights included: S_passive carries (1-γST),
+  // S_active carries (1-γST) α γM, so S = S_iso + S_passive + S_active.
   Mat3 S_iso = Mat3::Zero(), S_passive = Mat3::Zero(), S_active = Mat3::Zero();
   double fibre_stretch = 1.0;  // λ = λ_pre(γM) sqrt(I4)
 };
@@ -67,6 +69,7 @@ class MuscleLaw {
  private:
   MuscleParams params_;
   double alpha_;
+  double G_at_one_ = 0.0;  // ∫_{λ_opt}^{1} f(s)/s ds, fixes Ψ_act(1) = 0 (computed once in the ctor)
 };
 
 // Uniaxial, laterally free, incompressible response along the fibre (for `elbow material`
