@@ -127,7 +127,8 @@ FL force_length(const MuscleParams& p, double lambda) {
   const double x = lambda / p.lambda_opt - 1.0;
   if (x == 0.0) return {1.0, 0.0};  // |x|^ν and |x|^(ν-1) would be 0^p: take the limit explicitly
   const double y = std::abs(x) / b.dW;
-  const double ynm1 = std::pow(y, b.nu - 1.0);
+  // Table 1 has ν = 3 and 4: multiply instead of pow (this sits inside the energy quadrature).
+  const double ynm1 = b.nu == 4.0 ? y * y * y : b.nu == 3.0 ? y * y : std::pow(y, b.nu - 1.0);
   const double f = std::exp(-ynm1 * y);
   const double dydl = (x > 0.0 ? 1.0 : -1.0) / (b.dW * p.lambda_opt);
   return {f, -f * b.nu * ynm1 * dydl};
