@@ -149,8 +149,9 @@ double log_integral_fl(const MuscleParams& p, double lambda) {
     tau_end = std::max(tau_end, std::log1p(-x_cut));
   }
   const double h = 0.35 * b.dW;
-  // Cap on the panel count bounds the cost for absurd stretches (|ln λ| > ~100 ΔW).
-  const int n = std::clamp(static_cast<int>(std::ceil(std::abs(tau_end) / h)), 1, 4096);
+  // Capping the panel count (in double, before the cast) bounds the cost and keeps the cast
+  // defined for absurd inputs (|ln(λ/λ_opt)| > ~1400 ΔW); accuracy then degrades gracefully.
+  const int n = static_cast<int>(std::clamp(std::ceil(std::abs(tau_end) / h), 1.0, 4096.0));
   const double d = tau_end / n;
   double sum = 0.0;
   for (int k = 0; k < n; ++k) {

@@ -254,6 +254,32 @@ TEST(MaterialLaw, IsotropicPartIsStressFreeAtReference) {
   }
 }
 
+TEST(MaterialLaw, IsochoricPartIgnoresPureDilatation) {
+  // C = k² I has Ī1 = Ī2 = 3 for every k, so Ψ_iso and S_iso must vanish when J ≠ 1 too.
+  for (const double k : {0.8, 0.95, 1.07, 1.3}) {
+    TissuePoint fat;  // isotropic only
+    fat.gamma_ST = 1;
+    const MaterialResponse r = MuscleLaw(MuscleParams::triceps(), 0.0).evaluate(fat, k * k * Mat3::Identity());
+    EXPECT_LE(r.S_iso.cwiseAbs().maxCoeff(), 1e-15) << k;
+    EXPECT_LE(std::abs(r.psi_MPa), 1e-15) << k;
+  }
+}
+
+TEST(MaterialLaw, ExtremeStretchesStayFinite) {
+  for (const double lambda : {1e-3, 0.05, 0.3, 2.5, 4.0}) {
+    for (const Tissue& t : kTissues) {
+      TissuePoint pt;
+      pt.gamma_M = t.gamma_M;
+      pt.gamma_ST = t.gamma_ST;
+      Mat3 C = Mat3::Identity();
+      C(0, 0) = lambda * lambda;
+      C(1, 1) = C(2, 2) = 1.0 / lambda;
+      const MaterialResponse r = MuscleLaw(MuscleParams::biceps(), 1.0).evaluate(pt, C);
+      EXPECT_TRUE(std::isfinite(r.psi_MPa) && r.S.allFinite() && r.D.allFinite()) << t.name << " " << lambda;
+    }
+  }
+}
+
 TEST(MaterialLaw, ObjectiveUnderRotationOfF) {
   std::mt19937 rng(7);
   for (const Case& c : make_cases()) {
