@@ -58,6 +58,8 @@ class MuscleLaw {
   MuscleLaw(const MuscleParams& params, double alpha);
 
   // C: right Cauchy–Green tensor (symmetric, det > 0). Also valid for J != 1.
+  // det C <= 0 or non-finite: every output is NaN (no throw, so Newton can cut the step).
+  // gamma_M outside [0,1], gamma_ST not 0/1 or |a0| != 1 (1e-8): throws elbow::InputError.
   MaterialResponse evaluate(const TissuePoint& point, const Mat3& C) const;
 
   // Fibre stretch λ_pre(γM) sqrt(a0·C a0) without the full evaluation.
