@@ -1,5 +1,340 @@
-// `elbow solve`: placeholder until the material law lands (same session).
+// `elbow import-table` and `elbow solve forward|inverse|state|series`: thin CLI over eq::Engine.
+// Exit codes (via main): 0 converged, 2 bad input (InputError), 3 not converged or untrusted.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
 #include "apps/commands.hpp"
+#include "equilibrium/csv_table.hpp"
+#include "equilibrium/engine.hpp"
+#include "equilibrium/paper_import.hpp"
+#include "equilibrium/sha256.hpp"
+#include "equilibrium/table_file.hpp"
+#include "fe_core/errors.hpp"
+
 namespace elbow::app {
-void register_equilibrium_commands(CLI::App&) {}
+namespace {
+
+using nlohmann::json;
+using namespace elbow::eq;
+
+// Flags shared by every `solve` scenario.
+struct CommonFlags {
+  std::string table;
+  std::string method = "newton";
+  double tol_Nmm = 1e-5;
+  std::optional<double> theta0, theta1, alpha1;
+  bool json = false;
+  bool history = false;
+  bool allow_untrusted = false;
+  std::string model;
+  int max_iterations = 100;
+};
+
+void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
+  cmd->add_option("--table", f.table, "force table (HDF5, schema v1)")->required();
+  cmd->add_option("--method", f.method, "secant | newton | brent | interp")->capture_default_str();
+  cmd->add_option("--tol", f.tol_Nmm, "stop when |M| <= tol, N*mm (paper eq. 34)")->capture_default_str();
+  if (with_start) {
+    cmd->add_option("--theta0", f.theta0, "start angle (deg); secant: auxiliary theta(0), default 60");
+    cmd->add_option("--theta1", f.theta1, "secant's first iterate theta(1) (deg), default theta0 + 1");
+    cmd->add_option("--alpha1", f.alpha1, "inverse: first iterate alpha(1), default 0.5");
+  }
+  cmd->add_flag("--json", f.json, "JSON output (one object, or one line per query)");
+  cmd->add_flag("--history", f.history, "per-iteration x, forces, M and slope (Tables 2-5 columns)");
+  cmd->add_flag("--allow-untrusted", f.allow_untrusted, "answer from untrusted table cells, marked trusted=false");
+  cmd->add_option("--model", f.model, "model file whose SHA-256 must equal the table's model_sha256");
+  cmd->add_option("--max-iterations", f.max_iterations, "iteration limit")->capture_default_str();
+}
+
+SolveOptions options_from(const CommonFlags& f) {
+  SolveOptions o;
+  o.method = parse_method(f.method);
+  o.tol_Nmm = f.tol_Nmm;
+  o.theta0_deg = f.theta0;
+  o.theta1_deg = f.theta1;
+  o.alpha1 = f.alpha1;
+  o.history = f.history;
+  o.allow_untrusted = f.allow_untrusted;
+  o.max_iterations = f.max_iterations;
+  return o;
+}
+
+Engine engine_from(const CommonFlags& f) {
+  std::optional<std::string> hash;
+  if (!f.model.empty()) hash = sha256_file_hex(f.model);
+  return Engine::from_table(f.table, hash);
+}
+
+json to_json(const Answer& a) {
+  json j;
+  j["scenario"] = a.scenario;
+  j["method"] = a.method;
+  if (a.t) j["t"] = *a.t;
+  if (a.muscle) {
+    j["muscle"] = muscle_name(*a.muscle);
+    j["alpha"] = *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
+  }
+  j["theta_deg"] = a.theta_deg;
+  j["alpha_b"] = a.alpha_b;
+  j["alpha_t"] = a.alpha_t;
+  j["force_N"] = a.force_N;
+  j["moment_Nmm"] = a.moment_Nmm;
+  j[a.scenario == "inverse" ? "dM_dalpha_Nmm" : (a.scenario == "state" ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] =
+      a.slope;
+  j["iterations"] = a.iterations;
+  j["converged"] = a.converged;
+  j["trusted"] = a.trusted;
+  j["source"] = a.source;
+  j["biceps_force_N"] = a.biceps_force_N;
+  j["triceps_force_N"] = a.triceps_force_N;
+  j["lever_arms_mm"] = {{"biceps", a.biceps_lever_mm}, {"triceps", a.triceps_lever_mm}, {"force", a.force_lever_mm}};
+  j["error_estimate"] = a.error_estimate;
+  j["error_estimate_moment_Nmm"] = a.error_estimate_moment_Nmm;
+  if (!a.history.empty()) {
+    json h = json::array();
+    const char* x = a.scenario == "inverse" ? "alpha" : "theta_deg";
+    for (const auto& r : a.history)
+      h.push_back({{"i", r.i}, {x, r.x}, {"triceps_force_N", r.triceps_force_N}, {"biceps_force_N", r.biceps_force_N},
+                   {"moment_Nmm", r.moment_Nmm}, {"slope", r.slope}});
+    j["history"] = h;
+  }
+  if (a.method == "interp") {
+    json roots = json::array();
+    for (const auto& r : a.roots) {
+      json o = {{a.scenario == "inverse" ? "alpha" : "theta_deg", r.x},
+                {"moment_Nmm", r.moment_Nmm},
+                {"slope", r.slope},
+                {"trusted", r.trusted}};
+      if (a.scenario != "inverse") o["stable"] = r.stable;
+      roots.push_back(o);
+    }
+    j["roots"] = roots;
+  }
+  return j;
+}
+
+void print_text(const Answer& a) {
+  const char* what = a.scenario == "state" ? "force_N" : (a.scenario == "inverse" ? "alpha" : "theta_deg");
+  const double value = a.scenario == "state"     ? a.force_N
+                       : a.scenario == "inverse" ? (*a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t)
+                                                 : a.theta_deg;
+  std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n", what,
+              value, a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations, a.method.c_str(),
+              a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
+  if (!a.history.empty()) {
+    std::printf("%3s %12s %14s %14s %14s %14s\n", "i", a.scenario == "inverse" ? "alpha" : "theta_deg", "F_T_N", "F_B_N",
+                "M_Nmm", "slope");
+    for (const auto& r : a.history)
+      std::printf("%3d %12.6f %14.6e %14.6e %14.6e %14.6e\n", r.i, r.x, r.triceps_force_N, r.biceps_force_N,
+                  r.moment_Nmm, r.slope);
+  }
+  if (a.method == "interp")
+    for (const auto& r : a.roots)
+      std::printf("root %s = %.6f  dM/dx = %.4e  %s%s\n", a.scenario == "inverse" ? "alpha" : "theta_deg", r.x, r.slope,
+                  a.scenario == "inverse" ? "" : (r.stable ? "stable" : "unstable"), r.trusted ? "" : " UNTRUSTED");
+}
+
+// Single answer: printed only when converged; otherwise the failure is the (exit 3) error.
+void emit_single(const Answer& a, const CommonFlags& f) {
+  if (!a.converged) throw NotConverged(a.scenario + " (" + a.method + "): " + a.message);
+  if (f.json)
+    std::cout << to_json(a).dump(2) << "\n";
+  else
+    print_text(a);
+}
+
+// Batch: one line per query; a failed query prints an error object instead of a result.
+struct BatchTally {
+  int bad_input = 0, not_converged = 0;
+  void finish(std::size_t n) const {
+    if (bad_input) throw InputError(std::to_string(bad_input) + " of " + std::to_string(n) + " batch queries had bad input");
+    if (not_converged)
+      throw NotConverged(std::to_string(not_converged) + " of " + std::to_string(n) +
+                         " batch queries did not converge or were untrusted");
+  }
+};
+
+const char* kCsvColumns =
+    "theta_deg,alpha_b,alpha_t,force_N,moment_Nmm,iterations,converged,trusted,biceps_force_N,triceps_force_N,"
+    "error_estimate";
+
+void emit_row(const Answer& a, bool as_json) {
+  if (as_json) {
+    std::cout << to_json(a).dump() << "\n";
+    return;
+  }
+  std::printf("%s%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n",
+              a.t ? (std::to_string(*a.t) + ",").c_str() : "", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
+              a.moment_Nmm, a.iterations, a.converged ? 1 : 0, a.trusted ? 1 : 0, a.biceps_force_N, a.triceps_force_N,
+              a.error_estimate);
+}
+
+void emit_failure(std::size_t row, const std::string& message, bool as_json) {
+  if (as_json)
+    std::cout << json{{"row", row + 1}, {"converged", false}, {"error", message}}.dump() << "\n";
+  else
+    std::printf("# row %zu: %s\n", row + 1, message.c_str());
+}
+
+template <typename Solve>
+void run_batch(const CsvTable& csv, bool as_json, Solve&& solve) {
+  if (!as_json) std::printf("%s\n", kCsvColumns);
+  BatchTally tally;
+  for (std::size_t r = 0; r < csv.size(); ++r) {
+    try {
+      const Answer a = solve(r);
+      if (a.converged)
+        emit_row(a, as_json);
+      else {
+        ++tally.not_converged;
+        emit_failure(r, a.scenario + " (" + a.method + "): " + a.message, as_json);
+      }
+    } catch (const InputError& e) {
+      ++tally.bad_input;
+      emit_failure(r, e.what(), as_json);
+    } catch (const NotConverged& e) {
+      ++tally.not_converged;
+      emit_failure(r, e.what(), as_json);
+    }
+  }
+  std::fflush(stdout);
+  tally.finish(csv.size());
+}
+
+void register_import(CLI::App& app) {
+  auto* cmd = app.add_subcommand("import-table", "convert a paper-style force CSV into a schema-v1 table");
+  auto csv = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("--csv", *csv, "CSV with columns muscle, alpha, theta_deg, force_N")->required();
+  cmd->add_option("--out", *out, "output table (HDF5)")->required();
+  cmd->callback([csv, out] {
+    const ForceTable t = import_paper_csv(*csv);
+    write_table(*out, t);
+    std::printf("wrote %s: %zu theta x (%zu biceps, %zu triceps) alpha nodes, model_sha256 %s\n", out->c_str(),
+                t.theta_deg.size(), t.biceps.alpha.size(), t.triceps.alpha.size(), t.model_sha256.c_str());
+  });
+}
+
+void register_forward(CLI::App* solve) {
+  auto* cmd = solve->add_subcommand("forward", "solve theta from alpha_b, alpha_t, F (also the force-driven case)");
+  auto f = std::make_shared<CommonFlags>();
+  auto q = std::make_shared<ForwardQuery>();
+  auto batch = std::make_shared<std::string>();
+  add_common(cmd, *f, true);
+  auto* ab = cmd->add_option("--alpha-b", q->alpha_b, "biceps activation");
+  auto* at = cmd->add_option("--alpha-t", q->alpha_t, "triceps activation");
+  auto* fo = cmd->add_option("--force", q->force_N, "external force F, N");
+  auto* bo = cmd->add_option("--batch", *batch, "CSV with columns alpha_b, alpha_t, force_N");
+  ab->excludes(bo);
+  at->excludes(bo);
+  fo->excludes(bo);
+  cmd->callback([=] {
+    const Engine engine = engine_from(*f);
+    const SolveOptions o = options_from(*f);
+    if (!batch->empty()) {
+      const CsvTable csv = CsvTable::read(*batch);
+      const auto cb = csv.column("alpha_b"), ct = csv.column("alpha_t"), cf = csv.column("force_N");
+      run_batch(csv, f->json, [&](std::size_t r) {
+        return engine.forward({csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)}, o);
+      });
+      return;
+    }
+    if (!ab->count() || !at->count() || !fo->count())
+      throw InputError("solve forward needs --alpha-b, --alpha-t and --force (or --batch FILE)");
+    emit_single(engine.forward(*q, o), *f);
+  });
+}
+
+void register_inverse(CLI::App* solve) {
+  auto* cmd = solve->add_subcommand("inverse", "solve one muscle's activation from theta, the other alpha, F");
+  auto f = std::make_shared<CommonFlags>();
+  auto muscle = std::make_shared<std::string>();
+  auto theta = std::make_shared<double>(0.0);
+  auto alpha_b = std::make_shared<double>(0.0);
+  auto alpha_t = std::make_shared<double>(0.0);
+  auto force = std::make_shared<double>(0.0);
+  auto batch = std::make_shared<std::string>();
+  add_common(cmd, *f, true);
+  cmd->add_option("--muscle", *muscle, "biceps | triceps: whose activation is solved")->required();
+  auto* th = cmd->add_option("--theta", *theta, "elbow angle, deg");
+  auto* ab = cmd->add_option("--alpha-b", *alpha_b, "biceps activation (when solving triceps)");
+  auto* at = cmd->add_option("--alpha-t", *alpha_t, "triceps activation (when solving biceps)");
+  auto* fo = cmd->add_option("--force", *force, "external force F, N");
+  auto* bo = cmd->add_option("--batch", *batch, "CSV with columns theta_deg, alpha_t|alpha_b (the other), force_N");
+  cmd->callback([=] {
+    const Muscle m = parse_muscle(*muscle);
+    const Engine engine = engine_from(*f);
+    const SolveOptions o = options_from(*f);
+    const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
+    if (!bo->empty()) {
+      const CsvTable csv = CsvTable::read(*batch);
+      const auto ct = csv.column("theta_deg"), co = csv.column(other), cf = csv.column("force_N");
+      run_batch(csv, f->json, [&](std::size_t r) {
+        return engine.inverse({m, csv.number(r, ct), csv.number(r, co), csv.number(r, cf)}, o);
+      });
+      return;
+    }
+    const auto* given = m == Muscle::biceps ? at : ab;
+    if (!th->count() || !given->count() || !fo->count())
+      throw InputError("solve inverse --muscle " + *muscle + " needs --theta, --" +
+                       std::string(m == Muscle::biceps ? "alpha-t" : "alpha-b") + " and --force (or --batch FILE)");
+    emit_single(engine.inverse({m, *theta, m == Muscle::biceps ? *alpha_t : *alpha_b, *force}, o), *f);
+  });
+}
+
+void register_state(CLI::App* solve) {
+  auto* cmd = solve->add_subcommand("state", "external force F in equilibrium at theta, alpha_b, alpha_t (eq. 35)");
+  auto f = std::make_shared<CommonFlags>();
+  auto q = std::make_shared<StateQuery>();
+  add_common(cmd, *f, false);
+  cmd->add_option("--theta", q->theta_deg, "elbow angle, deg")->required();
+  cmd->add_option("--alpha-b", q->alpha_b, "biceps activation")->required();
+  cmd->add_option("--alpha-t", q->alpha_t, "triceps activation")->required();
+  cmd->callback([=] { emit_single(engine_from(*f).state(*q, options_from(*f)), *f); });
+}
+
+void register_series(CLI::App* solve) {
+  auto* cmd = solve->add_subcommand("series", "time series of activations, each step warm-started");
+  auto f = std::make_shared<CommonFlags>();
+  auto input = std::make_shared<std::string>();
+  add_common(cmd, *f, true);
+  cmd->add_option("--input", *input, "CSV with columns t, alpha_b, alpha_t, force_N")->required();
+  cmd->callback([=] {
+    const CsvTable csv = CsvTable::read(*input);
+    const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"),
+               cf = csv.column("force_N");
+    std::vector<SeriesStep> steps;
+    for (std::size_t r = 0; r < csv.size(); ++r)
+      steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
+    const Engine engine = engine_from(*f);
+    const auto answers = engine.series(steps, options_from(*f));
+    if (!f->json) std::printf("t,%s\n", kCsvColumns);
+    for (const auto& a : answers) {
+      if (!a.converged) {
+        std::fflush(stdout);
+        throw NotConverged("series step t = " + std::to_string(*a.t) + " (" + a.method + "): " + a.message);
+      }
+      emit_row(a, f->json);
+    }
+  });
+}
+
+}  // namespace
+
+void register_equilibrium_commands(CLI::App& app) {
+  register_import(app);
+  auto* solve = app.add_subcommand("solve", "equilibrium of the elbow moment balance (MODEL.md §7)");
+  solve->require_subcommand(1);
+  register_forward(solve);
+  register_inverse(solve);
+  register_state(solve);
+  register_series(solve);
+}
+
 }  // namespace elbow::app

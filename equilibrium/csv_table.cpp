@@ -1,0 +1,73 @@
+#include "equilibrium/csv_table.hpp"
+
+#include <charconv>
+#include <fstream>
+
+#include "fe_core/errors.hpp"
+
+namespace elbow::eq {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+CsvTable CsvTable::read(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open CSV file");
+  CsvTable t;
+  t.path_ = path;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::string s = trim(line);
+    if (s.empty() || s[0] == '#') continue;
+    auto fields = split(s);
+    if (t.header_.empty()) {
+      t.header_ = std::move(fields);
+      continue;
+    }
+    if (fields.size() != t.header_.size())
+      throw InputError(path + ":" + std::to_string(n) + ": has " + std::to_string(fields.size()) +
+                       " fields, header has " + std::to_string(t.header_.size()));
+    t.rows_.push_back(std::move(fields));
+    t.line_.push_back(n);
+  }
+  if (t.header_.empty()) throw InputError(path + ": no header row");
+  return t;
+}
+
+std::size_t CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return i;
+  throw InputError(path_ + ": missing column \"" + name + "\" in the header");
+}
+
+double CsvTable::number(std::size_t row, std::size_t col) const {
+  const std::string& s = rows_[row][col];
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size())
+    throw InputError(path_ + ":" + std::to_string(line_[row]) + ": column \"" + header_[col] + "\" value \"" + s +
+                     "\" is not a number");
+  return v;
+}
+
+}  // namespace elbow::eq

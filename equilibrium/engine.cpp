@@ -1,0 +1,319 @@
+#include "equilibrium/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "equilibrium/nlopt_root.hpp"
+#include "equilibrium/root_solvers.hpp"
+#include "fe_core/errors.hpp"
+
+namespace elbow::eq {
+namespace {
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void require_finite(double v, const char* name) {
+  if (!std::isfinite(v)) throw InputError(std::string(name) + " = " + fmt(v) + " is not a finite number");
+}
+
+void require_activation(double v, const char* name) {
+  require_finite(v, name);
+  if (v < 0.0 || v > 1.0) throw InputError(std::string(name) + " = " + fmt(v) + " is outside [0, 1]");
+}
+
+void require_angle(double v, const char* name) {
+  require_finite(v, name);
+  if (v < kThetaMin_deg || v > kThetaMax_deg)
+    throw InputError(std::string(name) + " = " + fmt(v) + " deg is outside [10, 150]");
+}
+
+void require_tolerance(const SolveOptions& o) {
+  if (!(o.tol_Nmm > 0.0) || !std::isfinite(o.tol_Nmm)) throw InputError("tol = " + fmt(o.tol_Nmm) + " must be > 0");
+  if (o.max_iterations < 1) throw InputError("max_iterations must be >= 1");
+}
+
+// Picks the bracket closest to x (distance 0 if x lies inside it).
+const Bracket* nearest_bracket(const std::vector<Bracket>& bs, double x) {
+  const Bracket* best = nullptr;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const auto& b : bs) {
+    const double d = x < b.lo ? b.lo - x : (x > b.hi ? x - b.hi : 0.0);
+    if (d < best_d) {
+      best_d = d;
+      best = &b;
+    }
+  }
+  return best;
+}
+
+// Runs the chosen method on one scalar unknown in [lo, hi]; interp also collects every root.
+RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_start, const std::vector<double>& nodes,
+                      const RootOptions& ro, std::vector<RootResult>* all_roots) {
+  switch (method) {
+    case Method::secant:
+      return solve_secant_paper(f, x_aux, x_start, ro);
+    case Method::newton:
+      return solve_newton(f, x_start, ro);
+    case Method::brent:
+    case Method::interp: {
+      const auto brackets = scan_sign_changes(f, nodes, ro.lo, ro.hi);
+      RootResult none;
+      none.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
+      if (brackets.empty()) return none;
+      if (method == Method::brent) {
+        const Bracket* b = nearest_bracket(brackets, x_start);
+        return solve_nlopt_bracket(f, b->lo, b->hi, ro);
+      }
+      RootResult primary;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (const auto& b : brackets) {
+        RootResult r = b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
+        if (all_roots) all_roots->push_back(r);
+        const double d = std::abs(r.x - x_start);
+        if (r.converged && d < best_d) {
+          best_d = d;
+          primary = r;
+        }
+      }
+      if (!primary.converged) primary.message = "no bracketed root reached |M| <= tol";
+      return primary;
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+Method parse_method(const std::string& name) {
+  if (name == "secant") return Method::secant;
+  if (name == "newton") return Method::newton;
+  if (name == "brent") return Method::brent;
+  if (name == "interp") return Method::interp;
+  throw InputError("method \"" + name + "\" is not one of secant, newton, brent, interp");
+}
+
+std::string method_name(Method m) {
+  switch (m) {
+    case Method::secant: return "secant";
+    case Method::newton: return "newton";
+    case Method::brent: return "brent";
+    case Method::interp: return "interp";
+  }
+  return "?";
+}
+
+Muscle parse_muscle(const std::string& name) {
+  if (name == "biceps") return Muscle::biceps;
+  if (name == "triceps") return Muscle::triceps;
+  throw InputError("muscle \"" + name + "\" is not biceps or triceps");
+}
+
+std::string muscle_name(Muscle m) { return m == Muscle::biceps ? "biceps" : "triceps"; }
+
+Engine::Engine(std::shared_ptr<const ForceSource> source) : source_(std::move(source)) {}
+
+Engine Engine::from_table(const std::string& path, std::optional<std::string> expected_model_sha256) {
+  return Engine(std::make_shared<TableForceSource>(TableForceSource::from_file(path, std::move(expected_model_sha256))));
+}
+
+Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alpha_t, double force_N) const {
+  const ForceSample s = source_->evaluate(theta_deg, alpha_b, alpha_t);
+  const auto& B = s.biceps;
+  const auto& T = s.triceps;
+  const auto& l = s.levers;
+  MomentState m;
+  m.moment_Nmm = B.value * l.biceps_mm + T.value * l.triceps_mm + force_N * l.force_mm;  // MODEL.md §1 (paper eq. 28)
+  m.dM_dtheta_per_deg = B.d_dtheta_per_deg * l.biceps_mm + B.value * l.d_biceps_mm_per_deg +
+                        T.d_dtheta_per_deg * l.triceps_mm + T.value * l.d_triceps_mm_per_deg +
+                        force_N * l.d_force_mm_per_deg;  // d/dθ of MODEL.md §1
+  m.dM_dalpha_b = B.d_dalpha * l.biceps_mm;               // d/dα_B of MODEL.md §1
+  m.dM_dalpha_t = T.d_dalpha * l.triceps_mm;              // d/dα_T of MODEL.md §1
+  m.error_estimate_Nmm = std::abs(B.error_estimate * l.biceps_mm) + std::abs(T.error_estimate * l.triceps_mm);
+  m.forces = s;
+  return m;
+}
+
+Answer Engine::finish(Answer a, const SolveOptions& options) const {
+  a.source = source_->name();
+  if (a.converged && !a.trusted && !options.allow_untrusted)
+    throw NotConverged(a.scenario + " answer at theta = " + fmt(a.theta_deg) + " deg, alpha_b = " + fmt(a.alpha_b) +
+                       ", alpha_t = " + fmt(a.alpha_t) +
+                       " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
+                       "a model hash mismatch); no live model available (use --allow-untrusted to answer anyway)");
+  return a;
+}
+
+Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
+  require_activation(q.alpha_b, "alpha_b");
+  require_activation(q.alpha_t, "alpha_t");
+  require_finite(q.force_N, "force_N");
+  require_tolerance(o);
+  const double theta0 = o.theta0_deg.value_or(kSecantTheta0_deg);
+  require_angle(theta0, "theta0");
+  const double theta1 = o.theta1_deg.value_or(theta0 + 1.0 <= kThetaMax_deg ? theta0 + 1.0 : theta0 - 1.0);
+  require_angle(theta1, "theta1");
+  if (o.method == Method::secant && theta1 == theta0) throw InputError("theta1 must differ from theta0 (paper eq. 30)");
+
+  const auto& nodes = source_->theta_nodes();
+  RootOptions ro{o.tol_Nmm, std::max(kThetaMin_deg, nodes.front()), std::min(kThetaMax_deg, nodes.back()),
+                 o.max_iterations, o.history};
+  const ProbeFn f = [&](double th) {
+    const auto m = moment(th, q.alpha_b, q.alpha_t, q.force_N);
+    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg};
+  };
+  std::vector<RootResult> roots;
+  // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
+  const double start = o.method == Method::secant ? theta1 : theta0;
+  const RootResult r = run_method(o.method, f, theta0, start, nodes, ro, &roots);
+
+  Answer a;
+  a.scenario = "forward";
+  a.method = method_name(o.method);
+  a.alpha_b = q.alpha_b;
+  a.alpha_t = q.alpha_t;
+  a.force_N = q.force_N;
+  a.theta_deg = r.x;
+  a.iterations = r.iterations;
+  a.converged = r.converged;
+  a.message = r.message;
+  const auto m = moment(r.x, q.alpha_b, q.alpha_t, q.force_N);
+  a.moment_Nmm = m.moment_Nmm;
+  a.slope = m.dM_dtheta_per_deg;
+  a.biceps_force_N = m.forces.biceps.value;
+  a.triceps_force_N = m.forces.triceps.value;
+  a.biceps_lever_mm = m.forces.levers.biceps_mm;
+  a.triceps_lever_mm = m.forces.levers.triceps_mm;
+  a.force_lever_mm = m.forces.levers.force_mm;
+  a.trusted = m.forces.trusted();
+  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+  a.error_estimate = m.error_estimate_Nmm / std::abs(m.dM_dtheta_per_deg);  // δθ ≈ δM / |dM/dθ|
+  int i = 0;
+  for (const auto& h : r.history) {
+    const auto s = source_->evaluate(h.x, q.alpha_b, q.alpha_t);
+    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
+  }
+  for (const auto& rr : roots) {
+    if (!rr.converged) continue;
+    const auto s = source_->evaluate(rr.x, q.alpha_b, q.alpha_t);
+    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, s.trusted()});
+  }
+  return finish(std::move(a), o);
+}
+
+Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
+  require_angle(q.theta_deg, "theta");
+  require_activation(q.alpha_other, q.muscle == Muscle::biceps ? "alpha_t" : "alpha_b");
+  require_finite(q.force_N, "force_N");
+  require_tolerance(o);
+  const double alpha1 = o.alpha1.value_or(0.5);
+  require_activation(alpha1, "alpha1");
+  const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
+
+  const bool solve_b = q.muscle == Muscle::biceps;
+  const auto& nodes = source_->alpha_nodes(q.muscle);
+  RootOptions ro{o.tol_Nmm, std::max(0.0, nodes.front()), std::min(1.0, nodes.back()), o.max_iterations, o.history};
+  auto state_at = [&](double alpha) {
+    return solve_b ? moment(q.theta_deg, alpha, q.alpha_other, q.force_N)
+                   : moment(q.theta_deg, q.alpha_other, alpha, q.force_N);
+  };
+  const ProbeFn f = [&](double alpha) {
+    const auto m = state_at(alpha);
+    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t};
+  };
+  std::vector<RootResult> roots;
+  const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots);
+
+  Answer a;
+  a.scenario = "inverse";
+  a.method = method_name(o.method);
+  a.muscle = q.muscle;
+  a.theta_deg = q.theta_deg;
+  a.force_N = q.force_N;
+  (solve_b ? a.alpha_b : a.alpha_t) = r.x;
+  (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
+  a.iterations = r.iterations;
+  a.converged = r.converged;
+  a.message = r.message;
+  const auto m = state_at(r.x);
+  a.moment_Nmm = m.moment_Nmm;
+  a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
+  a.biceps_force_N = m.forces.biceps.value;
+  a.triceps_force_N = m.forces.triceps.value;
+  a.biceps_lever_mm = m.forces.levers.biceps_mm;
+  a.triceps_lever_mm = m.forces.levers.triceps_mm;
+  a.force_lever_mm = m.forces.levers.force_mm;
+  a.trusted = m.forces.trusted();
+  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+  a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δα ≈ δM / |dM/dα|
+  int i = 0;
+  for (const auto& h : r.history) {
+    const auto s = state_at(h.x).forces;
+    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
+  }
+  for (const auto& rr : roots) {
+    if (!rr.converged) continue;
+    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, state_at(rr.x).forces.trusted()});
+  }
+  return finish(std::move(a), o);
+}
+
+Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
+  require_angle(q.theta_deg, "theta");
+  require_activation(q.alpha_b, "alpha_b");
+  require_activation(q.alpha_t, "alpha_t");
+  const auto s = source_->evaluate(q.theta_deg, q.alpha_b, q.alpha_t);
+  const auto& l = s.levers;
+  Answer a;
+  a.scenario = "state";
+  a.method = "direct";
+  a.theta_deg = q.theta_deg;
+  a.alpha_b = q.alpha_b;
+  a.alpha_t = q.alpha_t;
+  a.force_N = -(s.biceps.value * l.biceps_mm + s.triceps.value * l.triceps_mm) / l.force_mm;  // paper eq. 35
+  const auto m = moment(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N);
+  a.moment_Nmm = m.moment_Nmm;
+  a.slope = l.force_mm;  // dM/dF
+  a.biceps_force_N = s.biceps.value;
+  a.triceps_force_N = s.triceps.value;
+  a.biceps_lever_mm = l.biceps_mm;
+  a.triceps_lever_mm = l.triceps_mm;
+  a.force_lever_mm = l.force_mm;
+  a.iterations = 0;
+  a.converged = true;
+  a.trusted = s.trusted();
+  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+  a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
+  return finish(std::move(a), o);
+}
+
+std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+  std::vector<Answer> out;
+  SolveOptions o = options;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const auto& st = steps[k];
+    if (k > 0) {
+      const double prev = out.back().theta_deg;
+      if (o.method == Method::secant) {
+        // Paper Table 5: each later step's first iterate is the previous equilibrium.
+        o.theta1_deg = prev;
+        o.theta0_deg = prev - 1.0 >= kThetaMin_deg ? prev - 1.0 : prev + 1.0;
+      } else {
+        o.theta0_deg = prev;
+      }
+    }
+    Answer a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);
+    a.scenario = "series";
+    a.t = st.t;
+    const bool ok = a.converged;
+    out.push_back(std::move(a));
+    if (!ok) break;
+  }
+  return out;
+}
+
+}  // namespace elbow::eq

@@ -1,0 +1,116 @@
+#pragma once
+// The equilibrium engine (MODEL.md §7): solve the moment balance of MODEL.md §1 for one of
+// θ, α_B, α_T, F given the other three. Used by the CLI, and later by the service and the
+// Python module. Forces come from a ForceSource (a table today, live FE later).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "equilibrium/force_source.hpp"
+
+namespace elbow::eq {
+
+enum class Method { secant, newton, brent, interp };
+Method parse_method(const std::string& name);  // throws InputError naming the value
+std::string method_name(Method method);
+Muscle parse_muscle(const std::string& name);
+std::string muscle_name(Muscle muscle);
+
+inline constexpr double kThetaMin_deg = 10.0;   // MODEL.md §1 physiological range
+inline constexpr double kThetaMax_deg = 150.0;  // MODEL.md §1
+inline constexpr double kSecantTheta0_deg = 60.0;  // paper §2.6.1: θ⁽⁰⁾ = 60°
+inline constexpr double kSecantAlphaOffset = 0.01; // paper eq. 33: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
+
+struct SolveOptions {
+  Method method = Method::newton;
+  double tol_Nmm = 1e-5;  // paper eq. 34
+  std::optional<double> theta0_deg;  // start (newton) / auxiliary point θ⁽⁰⁾ (secant); default 60°
+  std::optional<double> theta1_deg;  // secant's first iterate θ⁽¹⁾; default θ⁽⁰⁾ + 1°
+  std::optional<double> alpha1;      // inverse: start α⁽¹⁾; default 0.5
+  bool history = false;
+  bool allow_untrusted = false;  // answer from untrusted evaluations, marked trusted = false
+  int max_iterations = 100;
+};
+
+struct ForwardQuery {
+  double alpha_b = 0.0, alpha_t = 0.0, force_N = 0.0;
+};
+struct InverseQuery {
+  Muscle muscle = Muscle::triceps;  // whose activation is solved
+  double theta_deg = 0.0;
+  double alpha_other = 0.0;  // the other muscle's activation
+  double force_N = 0.0;
+};
+struct StateQuery {
+  double theta_deg = 0.0, alpha_b = 0.0, alpha_t = 0.0;
+};
+struct SeriesStep {
+  double t = 0.0, alpha_b = 0.0, alpha_t = 0.0, force_N = 0.0;
+};
+
+// One row of a Tables 2–5 style history: the iterate, the forces, M and the slope used.
+struct HistoryRow {
+  int i = 0;
+  double x = 0.0;  // θ (deg) or α
+  double triceps_force_N = 0.0, biceps_force_N = 0.0, moment_Nmm = 0.0, slope = 0.0;
+};
+
+// One equilibrium of M(θ) = 0 (or M(α) = 0) found by the interp scan.
+struct RootInfo {
+  double x = 0.0;
+  double moment_Nmm = 0.0;
+  double slope = 0.0;   // dM/dx
+  bool stable = false;  // forward: dM/dθ < 0, a small flexion creates an extending moment
+  bool trusted = false;
+};
+
+struct Answer {
+  std::string scenario;  // forward, inverse, state, series
+  std::string method;
+  std::optional<Muscle> muscle;  // inverse only
+  std::optional<double> t;       // series only
+  double theta_deg = 0.0, alpha_b = 0.0, alpha_t = 0.0, force_N = 0.0;
+  double moment_Nmm = 0.0;  // by MODEL.md §1's sign (the paper prints the opposite sign)
+  double slope = 0.0;       // dM/d(solved quantity) at the answer
+  double biceps_force_N = 0.0, triceps_force_N = 0.0;
+  double biceps_lever_mm = 0.0, triceps_lever_mm = 0.0, force_lever_mm = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  bool trusted = false;
+  std::string source;
+  double error_estimate = 0.0;             // of the solved quantity (deg, activation or N)
+  double error_estimate_moment_Nmm = 0.0;  // interpolation error of M at the answer
+  std::vector<HistoryRow> history;
+  std::vector<RootInfo> roots;  // interp only
+  std::string message;          // why not converged
+};
+
+class Engine {
+ public:
+  explicit Engine(std::shared_ptr<const ForceSource> source);
+  static Engine from_table(const std::string& path, std::optional<std::string> expected_model_sha256 = {});
+
+  // Each returns converged = false with a message when the solve fails, and throws
+  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted.
+  Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
+  Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
+  Answer state(const StateQuery& q, const SolveOptions& options) const;
+  // Each step warm-starts at the previous converged θ; stops at the first failed step.
+  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
+
+  // M and its derivatives at one state (MODEL.md §1), for tests and tools.
+  struct MomentState {
+    double moment_Nmm, dM_dtheta_per_deg, dM_dalpha_b, dM_dalpha_t, error_estimate_Nmm;
+    ForceSample forces;
+  };
+  MomentState moment(double theta_deg, double alpha_b, double alpha_t, double force_N) const;
+
+  const ForceSource& source() const { return *source_; }
+
+ private:
+  Answer finish(Answer a, const SolveOptions& options) const;
+  std::shared_ptr<const ForceSource> source_;
+};
+
+}  // namespace elbow::eq

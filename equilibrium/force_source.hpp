@@ -1,0 +1,58 @@
+#pragma once
+// Where muscle forces come from. The engine only sees ForceSource; TableForceSource serves a
+// schema-v1 table through the bicubic interpolant. A live-FE source (a later issue) implements
+// the same interface and can take over queries the table cannot answer with trust.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "equilibrium/bicubic.hpp"
+#include "equilibrium/lever_arms.hpp"
+#include "equilibrium/table_file.hpp"
+
+namespace elbow::eq {
+
+enum class Muscle { biceps, triceps };
+
+struct ForceSample {
+  SurfaceSample biceps;  // B(θ, α_B) and its derivatives, N
+  SurfaceSample triceps; // T(θ, α_T) and its derivatives, N
+  LeverArmSample levers;
+  bool trusted() const { return biceps.trusted && triceps.trusted; }
+};
+
+class ForceSource {
+ public:
+  virtual ~ForceSource() = default;
+  virtual ForceSample evaluate(double theta_deg, double alpha_b, double alpha_t) const = 0;
+  // Grid nodes used to scan for sign changes of the moment (interp and brent methods).
+  virtual const std::vector<double>& theta_nodes() const = 0;
+  virtual const std::vector<double>& alpha_nodes(Muscle muscle) const = 0;
+  virtual std::string name() const = 0;  // reported as "source"
+};
+
+class TableForceSource final : public ForceSource {
+ public:
+  // expected_model_sha256: when set and different from the table's model_sha256, every
+  // query is untrusted (the table was made from another model).
+  explicit TableForceSource(const ForceTable& table, std::optional<std::string> expected_model_sha256 = {});
+  static TableForceSource from_file(const std::string& path, std::optional<std::string> expected_model_sha256 = {});
+
+  ForceSample evaluate(double theta_deg, double alpha_b, double alpha_t) const override;
+  const std::vector<double>& theta_nodes() const override { return biceps_.theta_nodes(); }
+  const std::vector<double>& alpha_nodes(Muscle m) const override {
+    return m == Muscle::biceps ? biceps_.alpha_nodes() : triceps_.alpha_nodes();
+  }
+  std::string name() const override { return "table"; }
+  bool model_hash_matches() const { return hash_ok_; }
+  const std::string& model_sha256() const { return model_sha256_; }
+
+ private:
+  BicubicSurface biceps_;
+  BicubicSurface triceps_;
+  LeverArms levers_;
+  std::string model_sha256_;
+  bool hash_ok_ = true;
+};
+
+}  // namespace elbow::eq

@@ -1,1 +1,0 @@
-// Placeholder translation unit; the equilibrium engine follows in this session.

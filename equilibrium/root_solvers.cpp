@@ -1,0 +1,113 @@
+#include "equilibrium/root_solvers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace elbow::eq {
+namespace {
+
+void record(RootResult& r, const RootOptions& opt, double x, double m, double slope) {
+  if (opt.record_history) r.history.push_back({x, m, slope});
+}
+
+}  // namespace
+
+RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt) {
+  RootResult r;
+  double x_prev = std::clamp(x0, opt.lo, opt.hi);
+  double m_prev = f(x_prev).moment_Nmm;
+  double x = std::clamp(x1, opt.lo, opt.hi);
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    const Probe p = f(x);
+    const double quotient = (p.moment_Nmm - m_prev) / (x - x_prev);  // paper eq. 30 / eq. 33
+    record(r, opt, x, p.moment_Nmm, quotient);
+    r.x = x;
+    r.moment_Nmm = p.moment_Nmm;
+    r.slope = p.slope;
+    r.iterations = i;
+    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
+      r.converged = true;
+      return r;
+    }
+    if (!std::isfinite(quotient) || quotient == 0.0) {
+      r.message = "secant quotient is zero or undefined at x = " + std::to_string(x);
+      return r;
+    }
+    const double x_next = std::clamp(x - p.moment_Nmm / quotient, opt.lo, opt.hi);  // paper eq. 29 / eq. 32, clamped
+    x_prev = x;
+    m_prev = p.moment_Nmm;
+    x = x_next;
+  }
+  r.message = "secant did not reach |M| <= tol in " + std::to_string(opt.max_iterations) + " iterations";
+  return r;
+}
+
+RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt, double bracket_lo,
+                        double bracket_hi) {
+  RootResult r;
+  // Last points seen with M < 0 and M > 0: together they bracket a root.
+  double x_neg = NAN, x_pos = NAN;
+  if (!std::isnan(bracket_lo) && !std::isnan(bracket_hi)) {
+    const double m_lo = f(bracket_lo).moment_Nmm;
+    (m_lo < 0 ? x_neg : x_pos) = bracket_lo;
+    (m_lo < 0 ? x_pos : x_neg) = bracket_hi;
+  }
+  double x = std::clamp(x_start, opt.lo, opt.hi);
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    const Probe p = f(x);
+    record(r, opt, x, p.moment_Nmm, p.slope);
+    r.iterations = i;
+    r.x = x;
+    r.moment_Nmm = p.moment_Nmm;
+    r.slope = p.slope;
+    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
+      r.converged = true;
+      return r;
+    }
+    (p.moment_Nmm < 0 ? x_neg : x_pos) = x;
+    const bool bracketed = !std::isnan(x_neg) && !std::isnan(x_pos);
+    double x_next = x - p.moment_Nmm / p.slope;  // Newton step, paper eq. 29 with the analytic derivative
+    if (bracketed) {
+      const double a = std::min(x_neg, x_pos), b = std::max(x_neg, x_pos);
+      if (!std::isfinite(x_next) || x_next <= a || x_next >= b) x_next = 0.5 * (a + b);  // bisection safeguard
+      if (b - a <= 1e-15 * std::max(1.0, std::abs(b))) {
+        r.message = "bracket collapsed without reaching |M| <= tol (discontinuous M?)";
+        return r;
+      }
+    } else {
+      if (!std::isfinite(x_next)) {
+        r.message = "zero derivative at x = " + std::to_string(x) + " with no sign change seen";
+        return r;
+      }
+      x_next = std::clamp(x_next, opt.lo, opt.hi);
+      if (x_next == x) {
+        r.message = "Newton step pinned at the bound x = " + std::to_string(x) + " (no root in range?)";
+        return r;
+      }
+    }
+    x = x_next;
+  }
+  r.message = "Newton did not reach |M| <= tol in " + std::to_string(opt.max_iterations) + " iterations";
+  return r;
+}
+
+std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi) {
+  std::vector<double> xs{lo};
+  for (double n : nodes)
+    if (n > lo && n < hi) xs.push_back(n);
+  xs.push_back(hi);
+  std::vector<Bracket> out;
+  double m_prev = f(xs[0]).moment_Nmm;
+  if (m_prev == 0.0) out.push_back({xs[0], xs[0]});
+  for (std::size_t k = 1; k < xs.size(); ++k) {
+    const double m = f(xs[k]).moment_Nmm;
+    if (m == 0.0)
+      out.push_back({xs[k], xs[k]});
+    else if (m_prev != 0.0 && (m < 0) != (m_prev < 0))
+      out.push_back({xs[k - 1], xs[k]});
+    m_prev = m;
+  }
+  return out;
+}
+
+}  // namespace elbow::eq

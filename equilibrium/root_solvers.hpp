@@ -1,0 +1,59 @@
+#pragma once
+// Scalar root finders for the moment balance M(x) = 0, x being θ (deg) or one activation.
+// They know nothing of muscles: the engine hands them a probe returning M and dM/dx.
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace elbow::eq {
+
+inline constexpr double kNoBracket = std::numeric_limits<double>::quiet_NaN();
+
+struct Probe {
+  double moment_Nmm = 0.0;
+  double slope = 0.0;  // dM/dx from the interpolant
+};
+using ProbeFn = std::function<Probe(double x)>;
+
+struct RootOptions {
+  double tol_Nmm = 1e-5;  // paper eq. 34: stop when |M| ≤ ε
+  double lo = 0.0, hi = 1.0;  // iterates are clamped into [lo, hi]
+  int max_iterations = 100;
+  bool record_history = false;
+};
+
+struct RootIteration {
+  double x = 0.0;
+  double moment_Nmm = 0.0;
+  double slope = 0.0;  // the slope the method used at this iterate (secant quotient or dM/dx)
+};
+
+struct RootResult {
+  double x = 0.0;
+  double moment_Nmm = 0.0;
+  double slope = 0.0;  // analytic dM/dx at x
+  int iterations = 0;  // iterates evaluated, the starting one counted as 1 (as in Tables 2–5)
+  bool converged = false;
+  std::string message;  // why it did not converge
+  std::vector<RootIteration> history;
+};
+
+// The paper's secant scheme (eqs. 29–30, 32–33): x0 is the auxiliary point (not counted),
+// x1 the first iterate; iterates are clamped to [lo, hi].
+RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt);
+
+// Newton with the interpolant's derivative, safeguarded: steps are clamped to [lo, hi], and
+// once a sign change is known a step leaving the bracket is replaced by bisection.
+// bracket_lo/hi (optional, NaN for none) give a known sign-change interval.
+RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt, double bracket_lo = kNoBracket,
+                        double bracket_hi = kNoBracket);
+
+struct Bracket {
+  double lo = 0.0, hi = 0.0;
+};
+// Every interval between consecutive scan nodes (restricted to [lo, hi], endpoints added)
+// on which M changes sign; a node where M is exactly 0 yields a degenerate bracket.
+std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi);
+
+}  // namespace elbow::eq

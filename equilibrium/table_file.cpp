@@ -1,0 +1,353 @@
+// HDF5 side of the force table (MODEL.md §9). The only translation unit that includes hdf5.h.
+#include "equilibrium/table_file.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string_view>
+#include <utility>
+
+#include "fe_core/errors.hpp"
+
+namespace elbow::eq {
+namespace {
+
+// Owns one HDF5 identifier; the closer depends on the kind of object.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, -1)), closer_(other.closer_) {}
+  Handle& operator=(Handle&&) = delete;
+  ~Handle() {
+    if (id_ >= 0) closer_(id_);
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*closer_)(hid_t);
+};
+
+// HDF5 prints its error stack by default; our messages are one line, so silence it.
+void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+[[noreturn]] void fail(const std::string& label, const std::string& problem) {
+  throw InputError(label + ": " + problem);
+}
+
+// ---------------------------------------------------------------- validation
+
+void check_axis(const std::vector<double>& axis, const std::string& label, const std::string& name) {
+  if (axis.size() < 2) fail(label, name + " needs at least 2 entries, has " + std::to_string(axis.size()));
+  for (std::size_t i = 0; i < axis.size(); ++i) {
+    if (!std::isfinite(axis[i])) fail(label, name + "[" + std::to_string(i) + "] is not finite");
+    if (i > 0 && !(axis[i] > axis[i - 1]))
+      fail(label, name + " is not strictly increasing at index " + std::to_string(i));
+  }
+}
+
+void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& muscle) {
+  check_axis(m.alpha, label, "/" + muscle + "/alpha");
+  const auto n_alpha = m.alpha.size();
+  auto shape = [](Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); };
+  const std::string want = shape(static_cast<Eigen::Index>(n_theta), static_cast<Eigen::Index>(n_alpha));
+  if (static_cast<std::size_t>(m.force_N.rows()) != n_theta || static_cast<std::size_t>(m.force_N.cols()) != n_alpha)
+    fail(label, "/" + muscle + "/force_N has shape " + shape(m.force_N.rows(), m.force_N.cols()) + ", expected " + want);
+  if (static_cast<std::size_t>(m.converged.rows()) != n_theta || static_cast<std::size_t>(m.converged.cols()) != n_alpha)
+    fail(label, "/" + muscle + "/converged has shape " + shape(m.converged.rows(), m.converged.cols()) + ", expected " +
+                    want);
+  for (Eigen::Index i = 0; i < m.force_N.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.force_N.cols(); ++j) {
+      // A non-converged node may hold anything; a converged one must be a real force.
+      if (m.converged(i, j) != 0 && !std::isfinite(m.force_N(i, j)))
+        fail(label, "/" + muscle + "/force_N[" + std::to_string(i) + "," + std::to_string(j) +
+                        "] is NaN or infinite at a converged node");
+      if (m.converged(i, j) > 1)
+        fail(label, "/" + muscle + "/converged[" + std::to_string(i) + "," + std::to_string(j) + "] is not 0 or 1");
+    }
+}
+
+// ---------------------------------------------------------------- reading helpers
+
+bool path_exists(hid_t file, const std::string& path) {
+  // H5Lexists needs every intermediate group to exist, so walk the path.
+  std::size_t pos = 1;
+  while (true) {
+    const auto next = path.find('/', pos);
+    const std::string prefix = path.substr(0, next);
+    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (next == std::string::npos) return true;
+    pos = next + 1;
+  }
+}
+
+std::vector<hsize_t> dataset_dims(hid_t dset) {
+  Handle space(H5Dget_space(dset), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+Handle open_dataset(hid_t file, const std::string& path, const std::string& label) {
+  if (!path_exists(file, path)) fail(label, "missing dataset " + path);
+  Handle d(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.ok()) fail(label, "cannot open dataset " + path);
+  return d;
+}
+
+std::vector<double> read_vector(hid_t file, const std::string& path, const std::string& label) {
+  Handle d = open_dataset(file, path, label);
+  const auto dims = dataset_dims(d.get());
+  if (dims.size() != 1) fail(label, path + " must be 1-D, has rank " + std::to_string(dims.size()));
+  std::vector<double> v(dims[0]);
+  if (!v.empty() && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
+    fail(label, "cannot read " + path + " as float64");
+  return v;
+}
+
+template <typename Matrix>
+Matrix read_matrix(hid_t file, const std::string& path, hid_t mem_type, const std::string& label) {
+  Handle d = open_dataset(file, path, label);
+  const auto dims = dataset_dims(d.get());
+  if (dims.size() != 2) fail(label, path + " must be 2-D [n_theta, n_alpha], has rank " + std::to_string(dims.size()));
+  Matrix m(static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(dims[1]));
+  if (m.size() > 0 && H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()) < 0)
+    fail(label, "cannot read " + path);
+  return m;
+}
+
+// Accepts both variable-length (h5py default) and fixed-length string attributes (MODEL.md §9).
+std::string read_string_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
+  if (H5Aexists(obj, name) <= 0) fail(label, "missing attribute " + where + "@" + name);
+  Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) fail(label, "attribute " + where + "@" + name + " is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* raw = nullptr;
+    if (H5Aread(attr.get(), mem.get(), &raw) < 0) fail(label, "cannot read attribute " + where + "@" + name);
+    std::string s = raw ? raw : "";
+    H5free_memory(raw);
+    return s;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::string s(size, '\0');
+  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem.get(), size);
+  if (H5Aread(attr.get(), mem.get(), s.data()) < 0) fail(label, "cannot read attribute " + where + "@" + name);
+  s.erase(std::find(s.begin(), s.end(), '\0'), s.end());  // null-padded or null-terminated
+  while (!s.empty() && s.back() == ' ') s.pop_back();     // space-padded
+  return s;
+}
+
+double read_number_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
+  if (H5Aexists(obj, name) <= 0) fail(label, "missing attribute " + where + "@" + name);
+  Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  const auto cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) fail(label, "attribute " + where + "@" + name + " is not a number");
+  double v = 0.0;
+  if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) fail(label, "cannot read attribute " + where + "@" + name);
+  return v;
+}
+
+MuscleTable read_muscle(hid_t file, const std::string& muscle, const std::string& label) {
+  MuscleTable m;
+  m.alpha = read_vector(file, "/" + muscle + "/alpha", label);
+  m.force_N = read_matrix<RowMatrixXd>(file, "/" + muscle + "/force_N", H5T_NATIVE_DOUBLE, label);
+  m.converged = read_matrix<RowMatrixXu8>(file, "/" + muscle + "/converged", H5T_NATIVE_UINT8, label);
+  return m;
+}
+
+// ---------------------------------------------------------------- writing helpers
+
+class Writer {
+ public:
+  Writer(hid_t file, const TableWriteOptions& options, std::string label)
+      : file_(file), options_(options), label_(std::move(label)) {}
+
+  bool wanted(const std::string& path) const {
+    return std::find(options_.omit_datasets.begin(), options_.omit_datasets.end(), path) ==
+           options_.omit_datasets.end();
+  }
+
+  void group(const std::string& path) {
+    Handle g(H5Gcreate2(file_, path.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!g.ok()) fail(label_, "cannot create group " + path);
+  }
+
+  void dataset(const std::string& path, const std::vector<hsize_t>& dims, hid_t file_type, hid_t mem_type,
+               const void* data) {
+    if (!wanted(path)) return;
+    Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+    Handle d(H5Dcreate2(file_, path.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+             H5Dclose);
+    if (!d.ok()) fail(label_, "cannot create dataset " + path);
+    const bool empty = std::any_of(dims.begin(), dims.end(), [](hsize_t n) { return n == 0; });
+    if (!empty && H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      fail(label_, "cannot write dataset " + path);
+  }
+
+  void vector(const std::string& path, const std::vector<double>& v) {
+    dataset(path, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data());
+  }
+
+  void string_attr(hid_t obj, const char* name, const std::string& value) {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    if (options_.fixed_length_strings) {
+      H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
+      H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+      Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+      std::string padded = value.empty() ? std::string(1, '\0') : value;
+      if (!a.ok() || H5Awrite(a.get(), type.get(), padded.data()) < 0) fail(label_, std::string("cannot write @") + name);
+      return;
+    }
+    H5Tset_size(type.get(), H5T_VARIABLE);
+    H5Tset_cset(type.get(), H5T_CSET_UTF8);
+    Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    const char* raw = value.c_str();
+    if (!a.ok() || H5Awrite(a.get(), type.get(), &raw) < 0) fail(label_, std::string("cannot write @") + name);
+  }
+
+  void number_attr(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle a(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (!a.ok() || H5Awrite(a.get(), mem_type, value) < 0) fail(label_, std::string("cannot write @") + name);
+  }
+
+  void muscle(const std::string& name, const MuscleTable& m) {
+    group("/" + name);
+    vector("/" + name + "/alpha", m.alpha);
+    const std::vector<hsize_t> dims = {static_cast<hsize_t>(m.force_N.rows()), static_cast<hsize_t>(m.force_N.cols())};
+    dataset("/" + name + "/force_N", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.force_N.data());
+    const std::vector<hsize_t> cdims = {static_cast<hsize_t>(m.converged.rows()),
+                                        static_cast<hsize_t>(m.converged.cols())};
+    dataset("/" + name + "/converged", cdims, H5T_STD_U8LE, H5T_NATIVE_UINT8, m.converged.data());
+  }
+
+ private:
+  hid_t file_;
+  const TableWriteOptions& options_;
+  std::string label_;
+};
+
+}  // namespace
+
+void validate_table(const ForceTable& t, const std::string& label) {
+  if (t.schema != kTableSchema) fail(label, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
+  if (t.schema_version > kTableSchemaVersion)
+    fail(label, "schema_version " + std::to_string(t.schema_version) + " is newer than supported version " +
+                    std::to_string(kTableSchemaVersion));
+  if (t.schema_version < 1) fail(label, "schema_version " + std::to_string(t.schema_version) + " is invalid");
+  check_axis(t.theta_deg, label, "/grid/theta_deg");
+  check_muscle(t.biceps, t.theta_deg.size(), label, "biceps");
+  check_muscle(t.triceps, t.theta_deg.size(), label, "triceps");
+  const auto& la = t.lever_arms;
+  check_axis(la.theta_deg, label, "/lever_arms/theta_deg");
+  if (la.biceps_mm.size() != la.theta_deg.size() || la.triceps_mm.size() != la.theta_deg.size())
+    fail(label, "/lever_arms datasets differ in length from /lever_arms/theta_deg");
+  for (std::size_t i = 0; i < la.theta_deg.size(); ++i)
+    if (!std::isfinite(la.biceps_mm[i]) || !std::isfinite(la.triceps_mm[i]))
+      fail(label, "/lever_arms has a non-finite lever arm at index " + std::to_string(i));
+  if (!(la.forearm_length_mm > 0.0)) fail(label, "/lever_arms@forearm_length_mm must be positive");
+  if (la.source != "paper-polynomial" && la.source != "model-geometry")
+    fail(label, "/lever_arms@source is \"" + la.source + "\", expected \"paper-polynomial\" or \"model-geometry\"");
+}
+
+ForceTable read_table(const std::string& path) {
+  silence_hdf5();
+  if (!std::filesystem::exists(path)) fail(path, "no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "not an HDF5 file");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) fail(path, "cannot open HDF5 file");
+  const hid_t f = file.get();
+
+  ForceTable t;
+  {
+    Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+    // Check the schema before anything else, so a foreign file gets the clearest message.
+    t.schema = read_string_attr(root.get(), "schema", "/", path);
+    if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
+    const double version = read_number_attr(root.get(), "schema_version", "/", path);
+    if (version != std::floor(version)) fail(path, "schema_version is not an integer");
+    t.schema_version = static_cast<int>(version);
+    if (t.schema_version > kTableSchemaVersion)
+      fail(path, "schema_version " + std::to_string(t.schema_version) + " is newer than supported version " +
+                     std::to_string(kTableSchemaVersion));
+    t.model_sha256 = read_string_attr(root.get(), "model_sha256", "/", path);
+    t.created_utc = read_string_attr(root.get(), "created_utc", "/", path);
+    t.generator = read_string_attr(root.get(), "generator", "/", path);
+    t.model_config = read_string_attr(root.get(), "model_config", "/", path);
+  }
+  t.theta_deg = read_vector(f, "/grid/theta_deg", path);
+  t.biceps = read_muscle(f, "biceps", path);
+  t.triceps = read_muscle(f, "triceps", path);
+  t.lever_arms.theta_deg = read_vector(f, "/lever_arms/theta_deg", path);
+  t.lever_arms.biceps_mm = read_vector(f, "/lever_arms/biceps_mm", path);
+  t.lever_arms.triceps_mm = read_vector(f, "/lever_arms/triceps_mm", path);
+  {
+    Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
+    t.lever_arms.forearm_length_mm = read_number_attr(la.get(), "forearm_length_mm", "/lever_arms", path);
+    t.lever_arms.source = read_string_attr(la.get(), "source", "/lever_arms", path);
+  }
+  validate_table(t, path);
+  return t;
+}
+
+void write_table(const std::string& path, const ForceTable& t, const TableWriteOptions& options) {
+  silence_hdf5();
+  if (options.validate) validate_table(t, path);
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) fail(path, "cannot create " + tmp);
+    const hid_t f = file.get();
+    Writer w(f, options, path);
+    try {
+      {
+        Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+        w.string_attr(root.get(), "schema", t.schema);
+        const int version = t.schema_version;
+        w.number_attr(root.get(), "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
+        w.string_attr(root.get(), "model_sha256", t.model_sha256);
+        w.string_attr(root.get(), "created_utc", t.created_utc);
+        w.string_attr(root.get(), "generator", t.generator);
+        w.string_attr(root.get(), "model_config", t.model_config);
+      }
+      w.group("/grid");
+      w.vector("/grid/theta_deg", t.theta_deg);
+      w.muscle("biceps", t.biceps);
+      w.muscle("triceps", t.triceps);
+      w.group("/lever_arms");
+      w.vector("/lever_arms/theta_deg", t.lever_arms.theta_deg);
+      w.vector("/lever_arms/biceps_mm", t.lever_arms.biceps_mm);
+      w.vector("/lever_arms/triceps_mm", t.lever_arms.triceps_mm);
+      Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
+      w.number_attr(la.get(), "forearm_length_mm", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &t.lever_arms.forearm_length_mm);
+      w.string_attr(la.get(), "source", t.lever_arms.source);
+      if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) fail(path, "cannot flush " + tmp);
+    } catch (...) {
+      std::remove(tmp.c_str());
+      throw;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    fail(path, "cannot rename temporary file into place: " + ec.message());
+  }
+}
+
+}  // namespace elbow::eq

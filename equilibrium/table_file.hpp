@@ -1,0 +1,66 @@
+#pragma once
+// Force table file, schema v1 (MODEL.md §9): a plain in-memory ForceTable and the only two
+// functions that touch the HDF5 files. write_table() is the only code that creates table
+// files, read_table() the only code that opens them; HDF5 itself stays inside table_file.cpp.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace elbow::eq {
+
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXu8 = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+inline constexpr const char* kTableSchema = "elbow-force-table";
+inline constexpr int kTableSchemaVersion = 1;
+inline constexpr double kDefaultForearmLength_mm = 282.5;  // MODEL.md §1
+
+// One muscle's surface: force_N and converged are [n_theta, n_alpha], theta-major.
+struct MuscleTable {
+  std::vector<double> alpha;
+  RowMatrixXd force_N;
+  RowMatrixXu8 converged;
+};
+
+// Sampled lever arms; source is "paper-polynomial" or "model-geometry".
+struct LeverArmTable {
+  std::vector<double> theta_deg;
+  std::vector<double> biceps_mm;
+  std::vector<double> triceps_mm;
+  double forearm_length_mm = kDefaultForearmLength_mm;
+  std::string source = "paper-polynomial";
+};
+
+struct ForceTable {
+  std::string schema = kTableSchema;
+  int schema_version = kTableSchemaVersion;
+  std::string model_sha256;
+  std::string created_utc;
+  std::string generator;
+  std::string model_config;
+  std::vector<double> theta_deg;
+  MuscleTable biceps;
+  MuscleTable triceps;
+  LeverArmTable lever_arms;
+};
+
+// Throws elbow::InputError("<label>: <problem>") for the first violation of schema v1:
+// wrong schema, newer version, non-increasing axes, shape mismatches, NaN forces.
+void validate_table(const ForceTable& table, const std::string& label);
+
+// Reads and validates a schema-v1 file. Errors are one line naming the file and problem.
+ForceTable read_table(const std::string& path);
+
+// Test hook: lets a test produce each malformed-file class through the one writer.
+struct TableWriteOptions {
+  bool validate = true;                    // false: write the table as given, even if invalid
+  bool fixed_length_strings = false;       // true: fixed-length ASCII attributes (reader must accept)
+  std::vector<std::string> omit_datasets;  // HDF5 paths to leave out, e.g. "/triceps/converged"
+};
+
+// Writes to "<path>.tmp-<pid>" and renames it over path, so a reader never sees a partial file.
+void write_table(const std::string& path, const ForceTable& table, const TableWriteOptions& options = {});
+
+}  // namespace elbow::eq
