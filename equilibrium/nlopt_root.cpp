@@ -43,7 +43,7 @@ RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootO
     return r;
   }
   Context ctx{&f, &opt, &r};
-  nlopt_opt o = nlopt_create(NLOPT_LN_PRAXIS, 1);
+  nlopt_opt o = nlopt_create(NLOPT_LN_BOBYQA, 1);
   const double lo = std::min(a, b), hi = std::max(a, b);
   nlopt_set_lower_bounds(o, &lo);
   nlopt_set_upper_bounds(o, &hi);
@@ -61,7 +61,7 @@ RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootO
   nlopt_destroy(o);
   r.converged = std::abs(r.moment_Nmm) <= opt.tol_Nmm;
   if (!r.converged)
-    r.message = "NLopt PRAXIS stopped (status " + std::to_string(static_cast<int>(status)) + ") at |M| = " +
+    r.message = "NLopt BOBYQA stopped (status " + std::to_string(static_cast<int>(status)) + ") at |M| = " +
                 std::to_string(std::abs(r.moment_Nmm)) + " N·mm > tol";
   return r;
 }

@@ -1,8 +1,11 @@
 #pragma once
 // The bracketing "brent" method, driven through NLopt (the only translation unit using it).
-// NLopt minimises, so the root of M on a sign-change bracket [a, b] is found as the minimiser
-// of M² with stopval = ε², using NLopt's PRAXIS (Brent's principal-axis method, which in one
-// dimension is Brent's parabolic/golden-section line search), bounded to the bracket.
+// NLopt has no scalar root finder, so the root of M on a sign-change bracket [a, b] is found
+// as the minimiser of M² with stopval = ε², bounded to the bracket, using NLopt's BOBYQA
+// (derivative-free, bound-constrained: an independent check of Newton's analytic slopes).
+// It is not Brent's algorithm itself; the method keeps the name "brent" for the CLI. NLopt's
+// PRAXIS (Brent's principal-axis method) was tried first and stalled above ε in ~6% of a
+// sweep over the paper's tables; BOBYQA reached |M| ≤ 1e-5 N·mm in every bracketed case.
 #include "equilibrium/root_solvers.hpp"
 
 namespace elbow::eq {

@@ -144,6 +144,7 @@ std::string read_string_attr(hid_t obj, const char* name, const std::string& whe
   std::string s(size, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), size);
+  H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);  // NULLTERM would drop the last byte of a null-padded string
   if (H5Aread(attr.get(), mem.get(), s.data()) < 0) fail(label, "cannot read attribute " + where + "@" + name);
   s.erase(std::find(s.begin(), s.end(), '\0'), s.end());  // null-padded or null-terminated
   while (!s.empty() && s.back() == ' ') s.pop_back();     // space-padded
