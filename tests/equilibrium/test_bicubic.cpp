@@ -1,0 +1,120 @@
+// Interpolant: node reproduction on the non-uniform α axis, analytic derivatives against
+// finite differences, C¹ continuity across cell edges, and the trust flags.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "equilibrium/bicubic.hpp"
+#include "equilibrium/lever_arms.hpp"
+#include "fixtures.hpp"
+
+namespace elbow::eq {
+namespace {
+
+using testing::paper_table;
+
+BicubicSurface paper_triceps() {
+  const auto& t = paper_table();
+  return BicubicSurface(t.theta_deg, t.triceps.alpha, t.triceps.force_N, t.triceps.converged);
+}
+
+TEST(Bicubic, ReproducesEveryNodeOfTheNonUniformTricepsAxis) {
+  const auto& t = paper_table();
+  const auto s = paper_triceps();
+  ASSERT_DOUBLE_EQ(t.triceps.alpha[2], 0.198);
+  for (std::size_t i = 0; i < t.theta_deg.size(); ++i)
+    for (std::size_t j = 0; j < t.triceps.alpha.size(); ++j) {
+      const double v = s.evaluate(t.theta_deg[i], t.triceps.alpha[j]).value;
+      ASSERT_NEAR(v, t.triceps.force_N(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), 1e-9)
+          << "theta " << t.theta_deg[i] << " alpha " << t.triceps.alpha[j];
+    }
+}
+
+TEST(Bicubic, AnalyticDerivativesMatchFiniteDifferences) {
+  const auto s = paper_triceps();
+  const double h_t = 1e-5, h_a = 1e-7;
+  for (double th : {12.3, 57.47, 70.0 + 1e-3, 118.6, 149.2})
+    for (double a : {0.05, 0.19, 0.2, 0.29, 0.61, 0.97}) {
+      const auto p = s.evaluate(th, a);
+      const double fd_t = (s.evaluate(th + h_t, a).value - s.evaluate(th - h_t, a).value) / (2 * h_t);
+      const double fd_a = (s.evaluate(th, a + h_a).value - s.evaluate(th, a - h_a).value) / (2 * h_a);
+      EXPECT_NEAR(p.d_dtheta_per_deg, fd_t, 1e-5 * (1 + std::abs(fd_t))) << th << " " << a;
+      EXPECT_NEAR(p.d_dalpha, fd_a, 1e-4 * (1 + std::abs(fd_a))) << th << " " << a;
+    }
+}
+
+TEST(Bicubic, ValueAndSlopesContinuousAcrossCellEdges) {
+  const auto s = paper_triceps();
+  const double e = 1e-9;
+  // Across the non-uniform α edge 0.198 and a θ edge.
+  const auto l = s.evaluate(63.4, 0.198 - e), r = s.evaluate(63.4, 0.198 + e);
+  EXPECT_NEAR(l.value + 2 * e * l.d_dalpha, r.value, 1e-8);
+  EXPECT_NEAR(l.d_dalpha, r.d_dalpha, 1e-3);
+  EXPECT_NEAR(l.d_dtheta_per_deg, r.d_dtheta_per_deg, 1e-5);
+  const auto a = s.evaluate(64.0 - e, 0.37), b = s.evaluate(64.0 + e, 0.37);
+  EXPECT_NEAR(a.d_dtheta_per_deg, b.d_dtheta_per_deg, 1e-5);
+  EXPECT_NEAR(a.d_dalpha, b.d_dalpha, 1e-4);
+}
+
+TEST(Bicubic, ExactForQuadraticsOnANonUniformGrid) {
+  const std::vector<double> th = {10, 11.5, 13, 16, 17, 21};
+  const std::vector<double> al = {0, 0.1, 0.198, 0.3, 0.55, 1.0};
+  auto f = [](double x, double y) { return 3 + 0.5 * x - 2 * y + 0.01 * x * x + 4 * y * y - 0.3 * x * y; };
+  RowMatrixXd v(6, 6);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) v(i, j) = f(th[static_cast<std::size_t>(i)], al[static_cast<std::size_t>(j)]);
+  const BicubicSurface s(th, al, v, RowMatrixXu8::Ones(6, 6));
+  for (double x : {10.0, 12.2, 15.9, 20.99})
+    for (double y : {0.0, 0.15, 0.25, 0.7, 1.0}) {
+      const auto p = s.evaluate(x, y);
+      EXPECT_NEAR(p.value, f(x, y), 1e-11);
+      EXPECT_NEAR(p.d_dtheta_per_deg, 0.5 + 0.02 * x - 0.3 * y, 1e-10);
+      EXPECT_NEAR(p.d_dalpha, -2 + 8 * y - 0.3 * x, 1e-10);
+    }
+}
+
+TEST(Bicubic, ErrorEstimateVanishesAtNodesAndIsSmallOnThePaperTable) {
+  const auto s = paper_triceps();
+  EXPECT_NEAR(s.evaluate(70.0, 0.3).error_estimate, 0.0, 1e-9);
+  const auto p = s.evaluate(57.47, 0.29);
+  EXPECT_GT(p.error_estimate, 0.0);
+  EXPECT_LT(p.error_estimate, 1.0);  // N, on a ~400 N force
+}
+
+TEST(Bicubic, TrustFollowsTheStencilAndTheGrid) {
+  auto t = paper_table();
+  t.triceps.converged(48, 3) = 0;  // θ = 58°, α = 0.3
+  const BicubicSurface s(t.theta_deg, t.triceps.alpha, t.triceps.force_N, t.triceps.converged);
+  EXPECT_FALSE(s.evaluate(57.47, 0.29).trusted);  // cell [57,58]x[0.198,0.3]: node in the patch
+  EXPECT_FALSE(s.evaluate(59.5, 0.45).trusted);   // cell [59,60]x[0.4,0.5]: node in the slope stencil
+  EXPECT_TRUE(s.evaluate(61.5, 0.29).trusted);    // cell [61,62]: stencil 60..63, clear of 58
+  EXPECT_TRUE(s.evaluate(57.47, 0.75).trusted);   // α stencil 0.6..0.9, clear of 0.3
+  EXPECT_FALSE(s.evaluate(9.5, 0.5).trusted);     // outside the grid
+  EXPECT_FALSE(s.evaluate(80.0, 1.01).trusted);
+}
+
+TEST(LeverArms, PaperPolynomialsAtSeventyDegrees) {
+  const auto l = LeverArms::paper_polynomial().evaluate(70.0);
+  EXPECT_NEAR(l.triceps_mm, -25.5, 0.05);  // MODEL.md §2
+  EXPECT_NEAR(l.biceps_mm, 40.2, 0.05);
+  EXPECT_NEAR(-l.force_mm, 265.5, 0.05);
+  const double h = 1e-5;
+  const auto lp = LeverArms::paper_polynomial().evaluate(70.0 + h), lm = LeverArms::paper_polynomial().evaluate(70.0 - h);
+  EXPECT_NEAR(l.d_force_mm_per_deg, (lp.force_mm - lm.force_mm) / (2 * h), 1e-6);
+  EXPECT_NEAR(l.d_biceps_mm_per_deg, (lp.biceps_mm - lm.biceps_mm) / (2 * h), 1e-6);
+}
+
+TEST(LeverArms, SampledModelGeometryIsC1AndReproducesSamples) {
+  auto table = LeverArms::sample_paper_polynomial(paper_table().theta_deg);
+  table.source = "model-geometry";
+  const auto sampled = LeverArms::from_table(table);
+  const auto poly = LeverArms::paper_polynomial();
+  EXPECT_FALSE(sampled.is_polynomial());
+  for (double th : {10.0, 37.0, 70.0, 150.0}) EXPECT_NEAR(sampled.evaluate(th).biceps_mm, poly.evaluate(th).biceps_mm, 1e-12);
+  // A quadratic is reproduced exactly by the three-point slopes.
+  EXPECT_NEAR(sampled.evaluate(57.47).triceps_mm, poly.evaluate(57.47).triceps_mm, 1e-10);
+  EXPECT_NEAR(sampled.evaluate(57.47).d_triceps_mm_per_deg, poly.evaluate(57.47).d_triceps_mm_per_deg, 1e-10);
+}
+
+}  // namespace
+}  // namespace elbow::eq

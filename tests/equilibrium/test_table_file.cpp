@@ -1,0 +1,155 @@
+// Schema-v1 reader/writer: round trip, string flavours, and every malformed-input class.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "equilibrium/table_file.hpp"
+#include "fe_core/errors.hpp"
+#include "fixtures.hpp"
+
+namespace elbow::eq {
+namespace {
+
+using testing::paper_table;
+using testing::scratch;
+
+// Expects read_table(path) to fail with a one-line message naming the file and `problem`.
+void expect_rejected(const std::string& path, const std::string& problem) {
+  try {
+    read_table(path);
+    FAIL() << "read_table accepted " << path << " (expected: " << problem << ")";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(problem), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+}
+
+std::string write_bad(const std::string& name, const ForceTable& t, TableWriteOptions o = {}) {
+  o.validate = false;
+  const std::string path = scratch(name);
+  write_table(path, t, o);
+  return path;
+}
+
+TEST(TableFile, RoundTripKeepsEveryField) {
+  const std::string path = scratch("roundtrip.h5");
+  write_table(path, paper_table());
+  const ForceTable r = read_table(path);
+  const ForceTable& t = paper_table();
+  EXPECT_EQ(r.schema, "elbow-force-table");
+  EXPECT_EQ(r.schema_version, 1);
+  EXPECT_EQ(r.model_sha256, t.model_sha256);
+  EXPECT_EQ(r.model_sha256.size(), 64u);
+  EXPECT_EQ(r.generator, t.generator);
+  EXPECT_EQ(r.model_config, t.model_config);
+  ASSERT_EQ(r.theta_deg.size(), 141u);
+  EXPECT_EQ(r.theta_deg, t.theta_deg);
+  EXPECT_EQ(r.triceps.alpha, t.triceps.alpha);
+  EXPECT_DOUBLE_EQ(r.triceps.alpha[2], 0.198);  // the paper's non-uniform triceps axis
+  EXPECT_EQ(r.biceps.force_N, t.biceps.force_N);
+  EXPECT_EQ(r.triceps.converged, t.triceps.converged);
+  EXPECT_EQ(r.lever_arms.source, "paper-polynomial");
+  EXPECT_DOUBLE_EQ(r.lever_arms.forearm_length_mm, 282.5);
+  EXPECT_EQ(r.lever_arms.biceps_mm, t.lever_arms.biceps_mm);
+  // B(70°, 0.8) straight from the CSV, magnitude taken (the source stores biceps negative).
+  EXPECT_NEAR(r.biceps.force_N(60, 8), 430.0, 60.0);
+  EXPECT_GT(r.biceps.force_N.minCoeff(), 0.0);
+}
+
+TEST(TableFile, WriterLeavesNoTemporaryAndReplacesAtomically) {
+  const std::string path = scratch("atomic.h5");
+  write_table(path, paper_table());
+  write_table(path, paper_table());
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  EXPECT_NO_THROW(read_table(path));
+}
+
+TEST(TableFile, WriterRefusesAnInvalidTable) {
+  ForceTable t = paper_table();
+  t.biceps.force_N(3, 3) = std::numeric_limits<double>::quiet_NaN();
+  const std::string path = scratch("never_written.h5");
+  std::filesystem::remove(path);
+  EXPECT_THROW(write_table(path, t), InputError);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(TableFile, AcceptsFixedLengthStrings) {
+  TableWriteOptions o;
+  o.fixed_length_strings = true;
+  const std::string path = scratch("fixed_strings.h5");
+  write_table(path, paper_table(), o);
+  const ForceTable r = read_table(path);
+  EXPECT_EQ(r.schema, "elbow-force-table");
+  EXPECT_EQ(r.lever_arms.source, "paper-polynomial");
+  EXPECT_EQ(r.model_sha256, paper_table().model_sha256);
+}
+
+TEST(TableFile, RejectsWrongSchema) {
+  ForceTable t = paper_table();
+  t.schema = "something-else";
+  expect_rejected(write_bad("wrong_schema.h5", t), "schema is \"something-else\"");
+}
+
+TEST(TableFile, RejectsNewerVersion) {
+  ForceTable t = paper_table();
+  t.schema_version = 2;
+  expect_rejected(write_bad("newer.h5", t), "schema_version 2 is newer");
+}
+
+TEST(TableFile, RejectsEachMissingDataset) {
+  for (const std::string ds : {"/grid/theta_deg", "/biceps/alpha", "/biceps/force_N", "/triceps/converged",
+                               "/lever_arms/theta_deg", "/lever_arms/triceps_mm"}) {
+    TableWriteOptions o;
+    o.omit_datasets = {ds};
+    expect_rejected(write_bad("missing.h5", paper_table(), o), "missing dataset " + ds);
+  }
+}
+
+TEST(TableFile, RejectsNonIncreasingAxes) {
+  ForceTable t = paper_table();
+  std::swap(t.theta_deg[5], t.theta_deg[6]);
+  expect_rejected(write_bad("theta_order.h5", t), "/grid/theta_deg is not strictly increasing at index 6");
+  ForceTable u = paper_table();
+  u.triceps.alpha[3] = u.triceps.alpha[2];
+  expect_rejected(write_bad("alpha_order.h5", u), "/triceps/alpha is not strictly increasing at index 3");
+}
+
+TEST(TableFile, RejectsShapeMismatch) {
+  ForceTable t = paper_table();
+  t.biceps.force_N.conservativeResize(t.biceps.force_N.rows(), t.biceps.force_N.cols() - 1);
+  expect_rejected(write_bad("shape.h5", t), "/biceps/force_N has shape 141x10, expected 141x11");
+  ForceTable u = paper_table();
+  u.triceps.converged.conservativeResize(140, u.triceps.converged.cols());
+  expect_rejected(write_bad("shape2.h5", u), "/triceps/converged has shape 140x11");
+}
+
+TEST(TableFile, RejectsNaNForce) {
+  ForceTable t = paper_table();
+  t.triceps.force_N(10, 4) = std::numeric_limits<double>::quiet_NaN();
+  expect_rejected(write_bad("nan.h5", t), "/triceps/force_N[10,4] is NaN");
+}
+
+TEST(TableFile, NaNAllowedWhereNotConverged) {
+  ForceTable t = paper_table();
+  t.triceps.force_N(10, 4) = std::numeric_limits<double>::quiet_NaN();
+  t.triceps.converged(10, 4) = 0;
+  const std::string path = scratch("nan_unconverged.h5");
+  write_table(path, t);
+  EXPECT_EQ(read_table(path).triceps.converged(10, 4), 0);
+}
+
+TEST(TableFile, RejectsMissingFileAndNonHdf5) {
+  expect_rejected(scratch("does_not_exist.h5"), "no such file");
+  const std::string path = scratch("not_hdf5.h5");
+  std::ofstream(path) << "muscle,alpha\n";
+  expect_rejected(path, "not an HDF5 file");
+}
+
+}  // namespace
+}  // namespace elbow::eq
