@@ -1,0 +1,54 @@
+// Forward-query latency and batch throughput of the equilibrium engine on the paper's tables.
+// Run on one core, e.g.: taskset -c 0 build/tests/bench_equilibrium --benchmark_repetitions=10
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <vector>
+
+#include "equilibrium/engine.hpp"
+#include "equilibrium/paper_import.hpp"
+
+namespace {
+
+using namespace elbow::eq;
+
+const Engine& engine() {
+  static const Engine e(std::make_shared<TableForceSource>(import_paper_csv(std::string(ELBOW_TEST_DATA) +
+                                                                            "/paper_force_tables.csv")));
+  return e;
+}
+
+// One interpolant evaluation of both muscles (the inner kernel of every solver).
+void BM_ForceEvaluate(benchmark::State& state) {
+  const auto& src = engine().source();
+  double th = 57.3;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(src.evaluate(th, 0.8858, 0.29));
+    th = th < 140 ? th + 0.37 : 12.0;
+  }
+}
+BENCHMARK(BM_ForceEvaluate);
+
+// Table 5 step 1 (α_B = 0.8858, α_T = 0.29, F = 44 N) from θ⁽⁰⁾ = 60°, per method.
+void BM_ForwardQuery(benchmark::State& state) {
+  SolveOptions o;
+  o.method = static_cast<Method>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(engine().forward({0.8858, 0.29, 44.0}, o));
+  state.SetLabel(method_name(o.method));
+}
+BENCHMARK(BM_ForwardQuery)->DenseRange(0, 3);
+
+// Many different forward queries in one process (what `--batch` does, minus I/O).
+void BM_ForwardBatch(benchmark::State& state) {
+  std::vector<ForwardQuery> qs;
+  for (int i = 0; i < 1000; ++i) qs.push_back({0.05 + 0.9 * (i % 37) / 36.0, 0.1 + 0.8 * (i % 11) / 10.0, 10.0 + (i % 7) * 8.0});
+  SolveOptions o;
+  for (auto _ : state)
+    for (const auto& q : qs) benchmark::DoNotOptimize(engine().forward(q, o));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(qs.size()));
+}
+BENCHMARK(BM_ForwardBatch)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
