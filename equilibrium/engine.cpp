@@ -306,7 +306,18 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
         o.theta0_deg = prev;
       }
     }
-    Answer a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);
+    Answer a;
+    try {
+      a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);
+    } catch (const NotConverged& e) {
+      // Untrusted step: keep the steps already solved, report this one as failed.
+      a.method = method_name(o.method);
+      a.alpha_b = st.alpha_b;
+      a.alpha_t = st.alpha_t;
+      a.force_N = st.force_N;
+      a.message = e.what();
+      a.source = source_->name();
+    }
     a.scenario = "series";
     a.t = st.t;
     const bool ok = a.converged;

@@ -96,7 +96,8 @@ class Engine {
   Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
   Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
   Answer state(const StateQuery& q, const SolveOptions& options) const;
-  // Each step warm-starts at the previous converged θ; stops at the first failed step.
+  // Each step warm-starts at the previous converged θ; stops at the first failed step,
+  // which is returned with converged = false (an untrusted step included: its message says so).
   std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
 
   // M and its derivatives at one state (MODEL.md §1), for tests and tools.

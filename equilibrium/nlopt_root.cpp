@@ -3,6 +3,7 @@
 #include <nlopt.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace elbow::eq {
@@ -12,7 +13,7 @@ struct Context {
   const ProbeFn* f;
   const RootOptions* opt;
   RootResult* result;
-  double best_abs = INFINITY;
+  double best_abs = std::numeric_limits<double>::infinity();
 };
 
 // Objective M(x)²: its minimum on a sign-change bracket is the root, where it is 0.

@@ -46,7 +46,7 @@ RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt
                         double bracket_hi) {
   RootResult r;
   // Last points seen with M < 0 and M > 0: together they bracket a root.
-  double x_neg = NAN, x_pos = NAN;
+  double x_neg = kNoBracket, x_pos = kNoBracket;
   if (!std::isnan(bracket_lo) && !std::isnan(bracket_hi)) {
     const double m_lo = f(bracket_lo).moment_Nmm;
     (m_lo < 0 ? x_neg : x_pos) = bracket_lo;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "equilibrium/engine.hpp"
 #include "fe_core/errors.hpp"
@@ -185,7 +186,7 @@ TEST(EnginePaper, MomentDerivativesMatchFiniteDifferences) {
 TEST(EnginePaper, RejectsBadInput) {
   const Engine e = paper_engine();
   EXPECT_THROW(e.forward({1.2, 0.29, 22}, {}), InputError);
-  EXPECT_THROW(e.forward({0.5, NAN, 22}, {}), InputError);
+  EXPECT_THROW(e.forward({0.5, std::numeric_limits<double>::quiet_NaN(), 22}, {}), InputError);
   SolveOptions o;
   o.theta0_deg = 5.0;
   EXPECT_THROW(e.forward({0.5, 0.29, 22}, o), InputError);

@@ -40,6 +40,18 @@ TEST(EngineTrust, UntrustedAnswerIsRefused) {
   }
 }
 
+TEST(EngineTrust, SeriesStopsAtAnUntrustedStepAndKeepsEarlierOnes) {
+  ForceTable t = paper_table();
+  t.triceps.converged(48, 3) = 0;
+  const Engine e(std::make_shared<TableForceSource>(t));
+  const auto out = e.series({{0, 0.8858, 0.29, 22.0}, {1, 0.8858, 0.29, 44.0}, {2, 0.32, 0.29, 44.0}}, {});
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[0].converged);
+  EXPECT_TRUE(out[0].trusted);
+  EXPECT_FALSE(out[1].converged);
+  EXPECT_NE(out[1].message.find("untrusted"), std::string::npos) << out[1].message;
+}
+
 TEST(EngineTrust, NaNHoleNeverYieldsAnAnswer) {
   const Engine e(std::make_shared<TableForceSource>(table_with_hole()));
   bool refused = false;
