@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "equilibrium/nlopt_root.hpp"
 #include "equilibrium/root_solvers.hpp"
 #include "fe_core/errors.hpp"
 

@@ -1,6 +1,7 @@
 #pragma once
 // Scalar root finders for the moment balance M(x) = 0, x being θ (deg) or one activation.
 // They know nothing of muscles: the engine hands them a probe returning M and dM/dx.
+// This pair is also the only code that uses NLopt.
 #include <functional>
 #include <limits>
 #include <string>
@@ -55,5 +56,15 @@ struct Bracket {
 // Every interval between consecutive scan nodes (restricted to [lo, hi], endpoints added)
 // on which M changes sign; a node where M is exactly 0 yields a degenerate bracket.
 std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi);
+
+// The "brent" method, driven through NLopt (root_solvers.cpp is the only NLopt user).
+// NLopt has no scalar root finder, so the root of M on a sign-change bracket [a, b] is found
+// as the minimiser of M² with stopval = ε², bounded to the bracket, using NLopt's BOBYQA
+// (derivative-free, bound-constrained: an independent check of Newton's analytic slopes).
+// It is not Brent's algorithm itself; the method keeps the name "brent" for the CLI. NLopt's
+// PRAXIS (Brent's principal-axis method) was tried first and stalled above ε in 32 of 870
+// solvable queries of a sweep over the paper's tables; BOBYQA reached 1e-5 N·mm in all 870.
+// Requires M(a)·M(b) ≤ 0. Converged only when |M| ≤ opt.tol_Nmm was actually reached.
+RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt);
 
 }  // namespace elbow::eq
