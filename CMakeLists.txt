@@ -31,6 +31,7 @@ endforeach()
 
 add_subdirectory(fe_core)
 add_subdirectory(equilibrium)
+add_subdirectory(tabulate)
 add_subdirectory(apps)
 
 if(ELBOW_BUILD_TESTS)

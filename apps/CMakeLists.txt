@@ -1,4 +1,4 @@
 # The `elbow` command-line program: one thin file per group of subcommands.
 file(GLOB ELBOW_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(elbow ${ELBOW_APP_SOURCES})
-target_link_libraries(elbow PRIVATE elbow_fe elbow_equilibrium CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(elbow PRIVATE elbow_fe elbow_equilibrium elbow_model CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,5 +9,6 @@ void register_material_command(CLI::App& app);     // cmd_material.cpp
 void register_block_command(CLI::App& app);        // cmd_block.cpp
 void register_equilibrium_commands(CLI::App& app); // cmd_solve.cpp: import-table, solve ...
 void register_demo_command(CLI::App& app);         // cmd_demo.cpp
+void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force
 
 }  // namespace elbow::app

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   elbow::app::register_block_command(app);
   elbow::app::register_equilibrium_commands(app);
   elbow::app::register_demo_command(app);
+  elbow::app::register_muscle_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

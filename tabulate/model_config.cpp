@@ -1,0 +1,297 @@
+#include "tabulate/model_config.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "equilibrium/sha256.hpp"
+#include "fe_core/errors.hpp"
+
+#ifndef ELBOW_DEFAULT_MODEL
+#error "ELBOW_DEFAULT_MODEL must name data/upper_limb.toml"
+#endif
+
+namespace elbow::model {
+namespace {
+
+// One TOML table being read: every key must be consumed exactly once, values are
+// range-checked, and each read appends the value to the canonical rendering.
+class Section {
+ public:
+  Section(const toml::table& table, std::string name, std::string source, std::string& canonical)
+      : table_(table), name_(std::move(name)), source_(std::move(source)), canonical_(canonical) {
+    canonical_ += "[" + name_ + "]\n";
+  }
+
+  double number(const std::string& key, double lo, double hi) {
+    const toml::node& n = require(key);
+    double v;
+    if (const auto* f = n.as_floating_point()) v = f->get();
+    else if (const auto* i = n.as_integer()) v = double(i->get());
+    else fail(key, "expected a number");
+    check_range(key, v, lo, hi);
+    emit(key, format(v));
+    return v;
+  }
+
+  int integer(const std::string& key, int lo, int hi) {
+    const auto* i = require(key).as_integer();
+    if (!i) fail(key, "expected an integer");
+    const long long v = i->get();
+    if (v < lo || v > hi) fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    emit(key, std::to_string(v));
+    return int(v);
+  }
+
+  bool boolean(const std::string& key) {
+    const auto* b = require(key).as_boolean();
+    if (!b) fail(key, "expected true or false");
+    emit(key, b->get() ? "true" : "false");
+    return b->get();
+  }
+
+  std::string choice(const std::string& key, const std::set<std::string>& allowed) {
+    const auto* s = require(key).as_string();
+    if (!s) fail(key, "expected a string");
+    if (!allowed.count(s->get())) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(key, "must be one of " + list + ", got '" + s->get() + "'");
+    }
+    emit(key, "\"" + s->get() + "\"");
+    return s->get();
+  }
+
+  template <int N>
+  std::array<double, N> numbers(const std::string& key, double lo, double hi) {
+    const auto* a = require(key).as_array();
+    if (!a || int(a->size()) != N) fail(key, "expected an array of " + std::to_string(N) + " numbers");
+    std::array<double, N> out;
+    std::string text = "[";
+    for (int k = 0; k < N; ++k) {
+      const toml::node& n = *a->get(k);
+      if (const auto* f = n.as_floating_point()) out[k] = f->get();
+      else if (const auto* i = n.as_integer()) out[k] = double(i->get());
+      else fail(key, "expected an array of " + std::to_string(N) + " numbers");
+      check_range(key, out[k], lo, hi);
+      text += (k ? ", " : "") + format(out[k]);
+    }
+    emit(key, text + "]");
+    return out;
+  }
+
+  Vec3 point(const std::string& key) {
+    const auto a = numbers<3>(key, -1000.0, 1000.0);
+    return {a[0], a[1], a[2]};
+  }
+
+  std::array<int, 3> cells(const std::string& key) {
+    const auto a = numbers<3>(key, 1, 64);
+    std::array<int, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      if (a[k] != std::floor(a[k])) fail(key, "expected whole numbers of elements");
+      c[k] = int(a[k]);
+    }
+    return c;
+  }
+
+  const toml::table& sub(const std::string& key) {
+    const auto* t = require(key).as_table();
+    if (!t) fail(key, "expected a table");
+    return *t;
+  }
+
+  // Every key of the table must have been read.
+  void finish() const {
+    for (const auto& [k, v] : table_) {
+      (void)v;
+      if (!used_.count(std::string(k.str())))
+        throw InputError(source_ + ": [" + name_ + "] unknown key '" + std::string(k.str()) + "'");
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw InputError(source_ + ": [" + name_ + "] key '" + key + "': " + why);
+  }
+
+ private:
+  const toml::node& require(const std::string& key) {
+    const toml::node* n = table_.get(key);
+    if (!n) fail(key, "missing");
+    used_.insert(key);
+    return *n;
+  }
+  void check_range(const std::string& key, double v, double lo, double hi) const {
+    if (!std::isfinite(v) || v < lo || v > hi)
+      fail(key, "must be a finite number in [" + format(lo) + ", " + format(hi) + "], got " + format(v));
+  }
+  static std::string format(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+  }
+  void emit(const std::string& key, const std::string& value) { canonical_ += key + " = " + value + "\n"; }
+
+  const toml::table& table_;
+  std::string name_, source_;
+  std::string& canonical_;
+  std::set<std::string> used_;
+};
+
+fe::MuscleParams read_material(Section& s) {
+  fe::MuscleParams m;
+  m.c1_M_MPa = s.number("c1_M_MPa", 0.0, 1e3);
+  m.c2_M_MPa = s.number("c2_M_MPa", 0.0, 1e3);
+  m.c3_M_MPa = s.number("c3_M_MPa", 0.0, 1e3);
+  m.c4_M = s.number("c4_M", 1e-6, 200.0);
+  m.c1_T_MPa = s.number("c1_T_MPa", 0.0, 1e3);
+  m.c2_T_MPa = s.number("c2_T_MPa", 0.0, 1e3);
+  m.c3_T_MPa = s.number("c3_T_MPa", 0.0, 1e3);
+  m.c4_T = s.number("c4_T", 1e-6, 200.0);
+  m.dW_asc = s.number("dW_asc", 1e-6, 10.0);
+  m.dW_desc = s.number("dW_desc", 1e-6, 10.0);
+  m.nu_asc = s.number("nu_asc", 1e-6, 100.0);
+  m.nu_desc = s.number("nu_desc", 1e-6, 100.0);
+  m.lambda_opt = s.number("lambda_opt", 0.1, 10.0);
+  m.S_max_MPa = s.number("S_max_MPa", 0.0, 100.0);
+  m.lambda_pre_M = s.number("lambda_pre", 0.5, 3.0);
+  s.finish();
+  m.validate();
+  return m;
+}
+
+MuscleGeometry read_geometry(Section& s) {
+  MuscleGeometry g;
+  g.origin_mm = s.point("origin_mm");
+  g.insertion_mm = s.point("insertion_mm");
+  g.belly_control_mm = s.point("belly_control_mm");
+  g.belly_half_axes_mm = s.numbers<2>("belly_half_axes_mm", 0.5, 100.0);
+  g.tendon_half_axes_mm = s.numbers<2>("tendon_half_axes_mm", 0.5, 100.0);
+  g.origin_tendon_fraction = s.number("origin_tendon_fraction", 0.0, 0.5);
+  g.insertion_tendon_fraction = s.number("insertion_tendon_fraction", 0.0, 0.5);
+  g.transition_fraction = s.number("transition_fraction", 0.0, 0.5);
+  g.head_split_fraction = s.number("head_split_fraction", 0.0, 0.6);
+  g.aponeurosis = s.boolean("aponeurosis");
+  g.pennation_deg = s.number("pennation_deg", -45.0, 45.0);
+  g.cells = s.cells("cells");
+  s.finish();
+  if (g.origin_tendon_fraction + g.insertion_tendon_fraction + 2 * g.transition_fraction >= 1.0)
+    s.fail("transition_fraction", "tendon and transition zones leave no muscle belly");
+  if ((g.head_split_fraction > 0 || g.aponeurosis) && g.cells[0] % 2 == 0)
+    s.fail("cells", "heads with fat between them and the aponeurosis need an odd element count across");
+  if ((g.insertion_mm - g.origin_mm).norm() < 10.0) s.fail("insertion_mm", "less than 10 mm from the origin");
+  return g;
+}
+
+MuscleConfig read_muscle(const toml::table& root, const std::string& name, const std::string& source,
+                         std::string& canonical) {
+  const toml::node* n = root.get(name);
+  if (!n || !n->as_table()) throw InputError(source + ": missing table [" + name + "]");
+  const toml::table& t = *n->as_table();
+  Section s(t, name, source, canonical);
+  MuscleConfig m;
+  Section ms(s.sub("material"), name + ".material", source, canonical);
+  m.material = read_material(ms);
+  Section gs(s.sub("geometry"), name + ".geometry", source, canonical);
+  m.geometry = read_geometry(gs);
+  s.finish();
+  return m;
+}
+
+}  // namespace
+
+const MuscleConfig& ModelConfig::muscle(const std::string& name) const {
+  if (name == "biceps") return biceps;
+  if (name == "triceps") return triceps;
+  throw InputError("muscle must be biceps or triceps, got '" + name + "'");
+}
+
+LoadedModel parse_model_config(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(source + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
+                     std::string(e.description()));
+  }
+  LoadedModel out;
+  out.text = text;
+  std::string& canon = out.canonical;
+  ModelConfig& c = out.config;
+  for (const auto& [k, v] : root) {
+    (void)v;
+    static const std::set<std::string> known{"model", "humerus", "contact", "solver", "biceps", "triceps"};
+    if (!known.count(std::string(k.str()))) throw InputError(source + ": unknown table [" + std::string(k.str()) + "]");
+  }
+  const auto table = [&](const std::string& name) -> const toml::table& {
+    const toml::node* n = root.get(name);
+    if (!n || !n->as_table()) throw InputError(source + ": missing table [" + name + "]");
+    return *n->as_table();
+  };
+  {
+    Section s(table("model"), "model", source, canon);
+    c.reference_angle_deg = s.number("reference_angle_deg", 10.0, 150.0);
+    c.forearm_length_mm = s.number("forearm_length_mm", 50.0, 1000.0);
+    c.lever_arm_source = s.choice("lever_arm_source", {"model-geometry", "paper-polynomial"}) == "model-geometry"
+                             ? LeverArmSource::model_geometry
+                             : LeverArmSource::paper_polynomial;
+    s.finish();
+  }
+  {
+    Section s(table("humerus"), "humerus", source, canon);
+    HumerusConfig& h = c.humerus;
+    h.shaft_radius_mm = s.number("shaft_radius_mm", 1.0, 50.0);
+    h.shaft_bottom_mm = s.number("shaft_bottom_mm", -50.0, 200.0);
+    h.shaft_top_mm = s.number("shaft_top_mm", 50.0, 500.0);
+    h.condyle_radius_mm = s.number("condyle_radius_mm", 1.0, 50.0);
+    h.condyle_half_length_mm = s.number("condyle_half_length_mm", 1.0, 100.0);
+    h.blend_mm = s.number("blend_mm", 0.1, 50.0);
+    s.finish();
+    if (h.shaft_top_mm <= h.shaft_bottom_mm) s.fail("shaft_top_mm", "must lie above shaft_bottom_mm");
+  }
+  {
+    Section s(table("contact"), "contact", source, canon);
+    c.contact.enabled = s.boolean("enabled");
+    c.contact.penalty_N_per_mm3 = s.number("penalty_N_per_mm3", 1e-3, 1e6);
+    s.finish();
+  }
+  {
+    Section s(table("solver"), "solver", source, canon);
+    fe::NewtonOptions& n = c.solver.newton;
+    n.max_iterations = s.integer("newton_max_iterations", 1, 200);
+    n.atol_force_N = s.number("atol_force_N", 1e-14, 1.0);
+    n.rtol_force = s.number("rtol_force", 0.0, 1e-2);
+    n.rtol_volume = s.number("rtol_volume", 1e-16, 1e-2);
+    n.tol_update_mm = s.number("tol_update_mm", 1e-14, 1.0);
+    n.max_line_search = s.integer("max_line_search", 0, 30);
+    n.max_cutbacks = s.integer("max_cutbacks", 0, 30);
+    c.solver.max_theta_step_deg = s.number("max_theta_step_deg", 0.1, 140.0);
+    c.solver.max_alpha_step = s.number("max_alpha_step", 0.01, 1.0);
+    c.solver.max_prestretch_step = s.number("max_prestretch_step", 0.01, 1.0);
+    s.finish();
+  }
+  c.biceps = read_muscle(root, "biceps", source, canon);
+  c.triceps = read_muscle(root, "triceps", source, canon);
+  out.sha256 = eq::sha256_hex(canon);
+  return out;
+}
+
+LoadedModel load_model_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read model file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_model_config(ss.str(), path);
+}
+
+const std::string& default_model_path() {
+  static const std::string path = ELBOW_DEFAULT_MODEL;
+  return path;
+}
+
+}  // namespace elbow::model

@@ -1,0 +1,82 @@
+#pragma once
+// The upper-limb model configuration (data/upper_limb.toml): materials, pre-stretch,
+// geometry of bones and muscles, tissue zones, fibre angles, mesh resolution, contact
+// penalty, solver tolerances, forearm length and lever-arm source. Parsed once, validated
+// completely (unknown, missing, mistyped and out-of-range keys are errors naming the key),
+// and identified by the SHA-256 of its canonical form (the tables carry it).
+#include <array>
+#include <string>
+
+#include "fe_core/material.hpp"
+#include "fe_core/static_solver.hpp"
+
+namespace elbow::model {
+
+using Vec3 = Eigen::Vector3d;
+
+struct MuscleGeometry {
+  Vec3 origin_mm;            // centre of the origin area (fixed to the humerus / scapula)
+  Vec3 insertion_mm;         // centre of the insertion area at θ₀ (moves with the forearm)
+  Vec3 belly_control_mm;     // control point of the quadratic centreline between the two
+  std::array<double, 2> belly_half_axes_mm;   // cross-section semi-axes in the belly (medial–lateral, depth)
+  std::array<double, 2> tendon_half_axes_mm;  // semi-axes at both tendon ends
+  double origin_tendon_fraction;     // share of the length that is tendon at the origin (γ^M = 0)
+  double insertion_tendon_fraction;  // ... at the insertion
+  double transition_fraction;        // γ^M ramps 0 → 1 over this share next to each tendon
+  double head_split_fraction;        // proximal share split into two heads with fat between (0: none)
+  bool aponeurosis;                  // central row of elements along the length has γ^M = 0.99
+  double pennation_deg;              // fibres rotated +/− this on the medial / lateral side
+  std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
+};
+
+struct MuscleConfig {
+  fe::MuscleParams material;  // Table 1 and λ_pre (MODEL.md §3–4)
+  MuscleGeometry geometry;
+};
+
+struct HumerusConfig {
+  double shaft_radius_mm, shaft_bottom_mm, shaft_top_mm;
+  double condyle_radius_mm, condyle_half_length_mm;  // trochlea/capitulum cylinder about e_x
+  double blend_mm;                                   // smoothing radius of the union
+};
+
+struct ContactConfig {
+  bool enabled;
+  double penalty_N_per_mm3;
+};
+
+struct SolverConfig {
+  fe::NewtonOptions newton;
+  double max_theta_step_deg;   // continuation step limits
+  double max_alpha_step;
+  double max_prestretch_step;  // share of the pre-stretch ramp per step
+};
+
+enum class LeverArmSource { model_geometry, paper_polynomial };
+
+struct ModelConfig {
+  double reference_angle_deg;  // θ₀, the meshed posture (MODEL.md §1)
+  double forearm_length_mm;    // L_F
+  LeverArmSource lever_arm_source;
+  HumerusConfig humerus;
+  ContactConfig contact;
+  SolverConfig solver;
+  MuscleConfig biceps, triceps;
+
+  const MuscleConfig& muscle(const std::string& name) const;  // "biceps" | "triceps"
+};
+
+struct LoadedModel {
+  ModelConfig config;
+  std::string text;       // the file as read (stored in tables as model_config)
+  std::string canonical;  // fixed-order, full-precision rendering of every parsed value
+  std::string sha256;     // SHA-256 of canonical
+};
+
+// Parses TOML text; source names the file in error messages. Throws elbow::InputError.
+LoadedModel parse_model_config(const std::string& text, const std::string& source);
+LoadedModel load_model_config(const std::string& path);
+// The configuration shipped in data/upper_limb.toml, embedded at build time.
+const std::string& default_model_path();
+
+}  // namespace elbow::model

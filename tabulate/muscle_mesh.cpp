@@ -1,0 +1,83 @@
+#include "tabulate/muscle_mesh.hpp"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+namespace elbow::model {
+namespace {
+
+// C¹ ramp from 0 at a to 1 at b.
+double smoothstep(double a, double b, double s) {
+  if (b <= a) return s >= b ? 1.0 : 0.0;
+  const double t = std::clamp((s - a) / (b - a), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+}  // namespace
+
+Vec3 muscle_centreline(const MuscleGeometry& g, double s) {
+  // Quadratic Bézier: (1−s)² O + 2s(1−s) C + s² P.
+  return (1 - s) * (1 - s) * g.origin_mm + 2 * s * (1 - s) * g.belly_control_mm + s * s * g.insertion_mm;
+}
+
+double muscle_fraction_at(const MuscleGeometry& g, double s) {
+  const double a = g.origin_tendon_fraction, b = 1.0 - g.insertion_tendon_fraction, t = g.transition_fraction;
+  return smoothstep(a, a + t, s) * (1.0 - smoothstep(b - t, b, s));
+}
+
+MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
+  fe::SweptBodySpec spec;
+  spec.centreline = [&g](double s) { return muscle_centreline(g, s); };
+  // The section swells from the tendon size to the belly size with the same zones as γ^M,
+  // widened by a sine so the belly is spindle-shaped rather than a cylinder.
+  spec.half_axes_mm = [&g](double s) {
+    const double w = std::sqrt(muscle_fraction_at(g, s)) * (0.6 + 0.4 * std::sin(M_PI * s));
+    return Eigen::Vector2d(g.tendon_half_axes_mm[0] + w * (g.belly_half_axes_mm[0] - g.tendon_half_axes_mm[0]),
+                           g.tendon_half_axes_mm[1] + w * (g.belly_half_axes_mm[1] - g.tendon_half_axes_mm[1]));
+  };
+  spec.reference_normal = Vec3::UnitX();  // first section axis medial → lateral
+  spec.n_cells = g.cells;
+  MuscleMesh out;
+  out.mesh = fe::swept_mesh(spec);
+  fe::Mesh& mesh = out.mesh;
+
+  const int n1 = g.cells[0], n2 = g.cells[1], n3 = g.cells[2];
+  const int mid1 = n1 / 2, mid2 = n2 / 2;
+  const fe::GaussRule27& rule = fe::gauss_rule27();
+  const double pennation = g.pennation_deg * M_PI / 180.0;
+  for (int e3 = 0; e3 < n3; ++e3) {
+    const double s_centre = (e3 + 0.5) / n3;
+    const double gamma_M = muscle_fraction_at(g, s_centre);
+    for (int e2 = 0; e2 < n2; ++e2)
+      for (int e1 = 0; e1 < n1; ++e1) {
+        fe::ElementTissue& t = mesh.tissue[mesh.element(e1, e2, e3)];
+        t.gamma_M = gamma_M;
+        t.gamma_ST = 0;
+        const bool centre_column = n1 % 2 == 1 && e1 == mid1;
+        if (centre_column && s_centre < g.head_split_fraction) {
+          t.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
+          t.gamma_M = 1.0;
+        } else if (g.aponeurosis && centre_column && (n2 % 2 == 0 || e2 == mid2)) {
+          t.gamma_M = std::min(gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
+        }
+        // Bipennate fibres: rotate the axial fibre about the local depth direction,
+        // + on the medial side (smaller x), − on the lateral side.
+        const double angle = (e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0)) * pennation;
+        if (angle == 0.0) continue;
+        const fe::Mat27x3 Xe = mesh.element_coordinates(mesh.element(e1, e2, e3));
+        for (int q = 0; q < fe::n_gauss_points; ++q) {
+          const Eigen::Matrix3d J0 = Xe.transpose() * rule.dN_dxi[q];
+          const Vec3 a = t.fibre[q];
+          Vec3 depth = J0.col(1) - J0.col(1).dot(a) * a;
+          depth.normalize();
+          t.fibre[q] = Eigen::AngleAxisd(angle, depth) * a;
+        }
+      }
+  }
+  out.origin_nodes = mesh.face_nodes(fe::GridFace::zeta_min);
+  out.insertion_nodes = mesh.face_nodes(fe::GridFace::zeta_max);
+  return out;
+}
+
+}  // namespace elbow::model

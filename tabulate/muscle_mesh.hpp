@@ -1,0 +1,26 @@
+#pragma once
+// Parametric muscle meshes (MODEL.md §6): a hex27 body swept along a quadratic centreline
+// from the origin area to the insertion area at θ₀, with tendon → transition → muscle
+// zones (γ^M), fat between proximal heads (γ^ST = 1), an optional aponeurosis row
+// (γ^M = 0.99) and fibres along the axis, rotated ± the pennation angle either side of it.
+#include <vector>
+
+#include "fe_core/mesh.hpp"
+#include "tabulate/model_config.hpp"
+
+namespace elbow::model {
+
+struct MuscleMesh {
+  fe::Mesh mesh;
+  std::vector<int> origin_nodes;     // fixed (ζ_min face)
+  std::vector<int> insertion_nodes;  // moved with the forearm (ζ_max face)
+};
+
+// Centreline point at s ∈ [0, 1] (quadratic Bézier through the belly control point).
+Vec3 muscle_centreline(const MuscleGeometry& g, double s);
+// γ^M along the muscle at s: 0 in the tendons, a smooth ramp through the transitions, 1 in the belly.
+double muscle_fraction_at(const MuscleGeometry& g, double s);
+
+MuscleMesh build_muscle_mesh(const MuscleGeometry& g);
+
+}  // namespace elbow::model

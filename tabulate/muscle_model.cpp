@@ -1,0 +1,118 @@
+#include "tabulate/muscle_model.hpp"
+
+#include <cmath>
+
+#include "fe_core/errors.hpp"
+#include "fe_core/mixed_element.hpp"
+
+namespace elbow::model {
+namespace {
+
+constexpr double deg = M_PI / 180.0;
+
+}  // namespace
+
+void check_state_input(double theta_deg, double alpha) {
+  if (!std::isfinite(theta_deg) || theta_deg < 10.0 || theta_deg > 150.0)
+    throw InputError("theta must be in [10, 150] degrees, got " + std::to_string(theta_deg));
+  if (!std::isfinite(alpha) || alpha < 0.0 || alpha > 1.0)
+    throw InputError("alpha must be in [0, 1], got " + std::to_string(alpha));
+}
+
+MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle)
+    : config_(config),
+      name_(muscle),
+      muscle_(config.muscle(muscle)),
+      mesh_(build_muscle_mesh(muscle_.geometry)),
+      theta_deg_(config.reference_angle_deg) {
+  std::vector<fe::DirichletSet> sets{{mesh_.origin_nodes}, {mesh_.insertion_nodes}};
+  fe::MuscleParams relaxed = muscle_.material;
+  relaxed.lambda_pre_M = 1.0;
+  solver_ = std::make_unique<fe::StaticSolver>(mesh_.mesh, sets, fe::MuscleLaw(relaxed, 0.0), config.solver.newton);
+}
+
+fe::Load MuscleModel::load_at(double theta_deg, double alpha, double prestretch_share) const {
+  fe::MuscleParams p = muscle_.material;
+  // The pre-stretch is ramped in from 1 on the first solve (MODEL.md §4).
+  p.lambda_pre_M = 1.0 + prestretch_share * (muscle_.material.lambda_pre_M - 1.0);
+  // MODEL.md §1/§5: insertion carried by the forearm, x = R_x(θ − θ₀) X about the hinge.
+  const double turn = (theta_deg - config_.reference_angle_deg) * deg;
+  return fe::Load{{fe::identity_map(), fe::rigid_motion(Vec3::UnitX(), turn, Vec3::Zero(), Vec3::Zero())},
+                  fe::MuscleLaw(p, alpha)};
+}
+
+bool MuscleModel::continue_to(double theta_deg, double alpha, double prestretch_share, MuscleState& st) {
+  const double t0 = theta_deg_, a0 = alpha_, p0 = prestretch_share_;
+  const double dt = theta_deg - t0, da = alpha - a0, dp = prestretch_share - p0;
+  if (dt == 0.0 && da == 0.0 && dp == 0.0) return true;
+  // Largest path share per step allowed by the configured continuation limits.
+  double step = 1.0;
+  if (dt != 0.0) step = std::min(step, config_.solver.max_theta_step_deg / std::abs(dt));
+  if (da != 0.0) step = std::min(step, config_.solver.max_alpha_step / std::abs(da));
+  if (dp != 0.0) step = std::min(step, config_.solver.max_prestretch_step / std::abs(dp));
+  fe::NewtonOptions& opt = solver_->options();
+  opt.initial_step = opt.max_step = step;
+  const fe::LoadFunction load = [&](double s) { return load_at(t0 + s * dt, a0 + s * da, p0 + s * dp); };
+  const fe::PathReport rep = solver_->solve_path(load, 0.0, 1.0);
+  st.newton_iterations += rep.newton_iterations;
+  st.load_steps += rep.n_steps;
+  st.cutbacks += rep.n_cutbacks;
+  st.residual_N = rep.last.residual_force_N;
+  // Track where the solver actually is (the last converged point of the path).
+  theta_deg_ = t0 + rep.s_reached * dt;
+  alpha_ = a0 + rep.s_reached * da;
+  prestretch_share_ = p0 + rep.s_reached * dp;
+  if (!rep.converged) st.failure = rep.failure;
+  return rep.converged;
+}
+
+MuscleState MuscleModel::solve(double theta_deg, double alpha) {
+  check_state_input(theta_deg, alpha);
+  const auto start = std::chrono::steady_clock::now();
+  MuscleState st;
+  st.theta_deg = theta_deg;
+  st.alpha = alpha;
+  bool ok = true;
+  if (prestretch_share_ < 1.0) ok = continue_to(theta_deg_, alpha_, 1.0, st);
+  if (ok) ok = continue_to(theta_deg, alpha, 1.0, st);
+  st.converged = ok;
+  st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return measure(std::move(st));
+}
+
+MuscleState MuscleModel::measure(MuscleState st) const {
+  const fe::StaticSolver& s = *solver_;
+  Vec3 force = Vec3::Zero();
+  double moment = 0.0;
+  for (int n : mesh_.insertion_nodes) {
+    const Vec3 f = -s.residual().segment<3>(3 * n);  // force of the muscle on the bone
+    force += f;
+    moment += s.node_position(n).cross(f).dot(Vec3::UnitX());  // about the hinge axis
+  }
+  st.reaction_N = force;
+  st.force_N = force.norm();
+  st.hinge_moment_Nmm = moment;
+  const fe::Mesh& mesh = mesh_.mesh;
+  st.fibre_stretch.resize(std::size_t(mesh.n_elements()) * fe::n_gauss_points);
+  double sum_all = 0, vol_all = 0, sum_m = 0, vol_m = 0;
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    fe::Mat27x3 x;
+    for (int a = 0; a < fe::n_hex27_nodes; ++a) x.row(a) = s.node_position(mesh.elements[e][a]).transpose();
+    const fe::ElementPointValues v = fe::element_point_values(s.law(), mesh.tissue[e], mesh.element_coordinates(e), x);
+    const bool muscle = mesh.tissue[e].gamma_M == 1.0 && mesh.tissue[e].gamma_ST == 0;
+    for (int q = 0; q < fe::n_gauss_points; ++q) {
+      st.fibre_stretch[std::size_t(e) * fe::n_gauss_points + q] = float(v.fibre_stretch[q]);
+      sum_all += v.fibre_stretch[q] * v.dV[q];
+      vol_all += v.dV[q];
+      if (muscle) {
+        sum_m += v.fibre_stretch[q] * v.dV[q];
+        vol_m += v.dV[q];
+      }
+    }
+  }
+  st.mean_fibre_stretch_all = sum_all / vol_all;
+  st.mean_fibre_stretch_muscle = vol_m > 0 ? sum_m / vol_m : 0.0;
+  return st;
+}
+
+}  // namespace elbow::model

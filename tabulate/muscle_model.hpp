@@ -1,0 +1,61 @@
+#pragma once
+// One muscle of the upper-limb model driven by the elbow angle θ and activation α
+// (MODEL.md §5): origin area fixed, insertion area moved rigidly by R_x(θ − θ₀) about the
+// hinge axis. A state is reached by continuation from the current one (initially the
+// reference θ₀, α = 0, after ramping in the fibre pre-stretch), warm-starting each step.
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fe_core/static_solver.hpp"
+#include "tabulate/model_config.hpp"
+#include "tabulate/muscle_mesh.hpp"
+
+namespace elbow::model {
+
+struct MuscleState {
+  double theta_deg = 0.0, alpha = 0.0;
+  bool converged = false;
+  std::string failure;
+  Vec3 reaction_N = Vec3::Zero();  // force the muscle exerts on the forearm (−Σ insertion reactions)
+  double force_N = 0.0;            // its norm: the paper's muscle force
+  double hinge_moment_Nmm = 0.0;   // moment of that force system about +e_x (positive = flexion)
+  double mean_fibre_stretch_all = 0.0;     // volume-weighted over every Gauss point
+  double mean_fibre_stretch_muscle = 0.0;  // over muscle tissue only (γ^M = 1, γ^ST = 0)
+  std::vector<float> fibre_stretch;        // [n_elements × 27]
+  int newton_iterations = 0, load_steps = 0, cutbacks = 0;
+  double residual_N = 0.0;
+  double wall_s = 0.0;
+};
+
+class MuscleModel {
+ public:
+  MuscleModel(const ModelConfig& config, const std::string& muscle);
+
+  // Continues from the current state to (θ, α); on failure the model stays at the last
+  // converged state and the returned state says converged = false.
+  MuscleState solve(double theta_deg, double alpha);
+
+  const fe::StaticSolver& solver() const { return *solver_; }
+  const MuscleMesh& mesh() const { return mesh_; }
+  double theta_deg() const { return theta_deg_; }
+  double alpha() const { return alpha_; }
+
+ private:
+  fe::Load load_at(double theta_deg, double alpha, double prestretch_share) const;
+  bool continue_to(double theta_deg, double alpha, double prestretch_share, MuscleState& st);
+  MuscleState measure(MuscleState st) const;
+
+  const ModelConfig& config_;
+  std::string name_;
+  const MuscleConfig& muscle_;
+  MuscleMesh mesh_;
+  std::unique_ptr<fe::StaticSolver> solver_;
+  double theta_deg_, alpha_ = 0.0, prestretch_share_ = 0.0;
+};
+
+// Validates θ ∈ [10°, 150°] and α ∈ [0, 1] (finite); throws elbow::InputError.
+void check_state_input(double theta_deg, double alpha);
+
+}  // namespace elbow::model

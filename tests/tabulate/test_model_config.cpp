@@ -1,0 +1,74 @@
+// The model configuration: the shipped file loads, every error class names its key, and
+// the SHA-256 identifies the parsed values (not the file's formatting).
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "fe_core/errors.hpp"
+#include "tabulate/model_config.hpp"
+
+using namespace elbow::model;
+
+namespace {
+
+std::string default_text() {
+  std::ifstream in(default_model_path());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The error message for the default text with one substitution applied.
+std::string error_for(const std::string& pattern, const std::string& replacement) {
+  const std::string text = std::regex_replace(default_text(), std::regex(pattern), replacement,
+                                              std::regex_constants::format_first_only);
+  EXPECT_NE(text, default_text()) << "pattern did not match: " << pattern;
+  try {
+    parse_model_config(text, "test.toml");
+  } catch (const elbow::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(ModelConfig, DefaultFileLoadsWithTableOneMaterials) {
+  const LoadedModel m = load_model_config(default_model_path());
+  EXPECT_DOUBLE_EQ(m.config.reference_angle_deg, 60.0);
+  EXPECT_DOUBLE_EQ(m.config.forearm_length_mm, 282.5);
+  EXPECT_DOUBLE_EQ(m.config.biceps.material.c4_M, 42.6);
+  EXPECT_DOUBLE_EQ(m.config.triceps.material.c3_M_MPa, 4.02e-7);
+  EXPECT_DOUBLE_EQ(m.config.triceps.material.lambda_opt, 1.30);
+  EXPECT_TRUE(m.config.triceps.geometry.aponeurosis);
+  EXPECT_DOUBLE_EQ(m.config.triceps.geometry.pennation_deg, 15.0);
+  EXPECT_EQ(m.sha256.size(), 64u);
+}
+
+TEST(ModelConfig, HashIgnoresFormattingButNotValues) {
+  const LoadedModel a = parse_model_config(default_text(), "a.toml");
+  // Comments, blank lines and number spelling do not change the model.
+  std::string reformatted = std::regex_replace(default_text(), std::regex("#[^\n]*"), "");
+  reformatted = std::regex_replace(reformatted, std::regex("forearm_length_mm = 282.5"), "forearm_length_mm = 2.825e2");
+  EXPECT_EQ(parse_model_config(reformatted, "b.toml").sha256, a.sha256);
+  const std::string changed = std::regex_replace(default_text(), std::regex("lambda_pre = 1.30"), "lambda_pre = 1.31");
+  EXPECT_NE(parse_model_config(changed, "c.toml").sha256, a.sha256);
+}
+
+TEST(ModelConfig, EveryErrorClassNamesTheKey) {
+  EXPECT_NE(error_for("\\[contact\\]\n", "[contact]\nbogus_key = 1\n").find("unknown key 'bogus_key'"), std::string::npos);
+  EXPECT_NE(error_for("forearm_length_mm = 282.5[^\n]*\n", "").find("key 'forearm_length_mm': missing"), std::string::npos);
+  EXPECT_NE(error_for("enabled = true", "enabled = 3").find("key 'enabled': expected true or false"), std::string::npos);
+  EXPECT_NE(error_for("c4_M = 42.6", "c4_M = -1.0").find("[biceps.material] key 'c4_M'"), std::string::npos);
+  EXPECT_NE(error_for("cells = \\[3, 3, 16\\]", "cells = [2, 3, 16]").find("key 'cells'"), std::string::npos);
+  EXPECT_NE(error_for("lever_arm_source = \"paper-polynomial\"", "lever_arm_source = \"guess\"").find("must be one of"),
+            std::string::npos);
+  EXPECT_NE(error_for("\\[solver\\]", "[solvers]").find("unknown table [solvers]"), std::string::npos);
+  EXPECT_NE(error_for("reference_angle_deg = 60.0", "reference_angle_deg = nan").find("reference_angle_deg"),
+            std::string::npos);
+  EXPECT_NE(error_for("shaft_radius_mm = 9.5", "shaft_radius_mm = \"thick\"").find("expected a number"), std::string::npos);
+  EXPECT_NE(error_for("\\[model\\]", "[model").find("test.toml:"), std::string::npos);  // TOML syntax error
+  EXPECT_THROW(load_model_config("/nonexistent/upper_limb.toml"), elbow::InputError);
+}

@@ -1,0 +1,57 @@
+// Coarse-mesh solves of both muscles at one state: converged, forces of the right sign
+// and plausible size, and the continuation reaches the requested (θ, α).
+#include <gtest/gtest.h>
+
+#include "fe_core/errors.hpp"
+#include "tabulate/muscle_model.hpp"
+
+using namespace elbow::model;
+
+namespace {
+
+ModelConfig coarse_model() {
+  ModelConfig c = load_model_config(default_model_path()).config;
+  c.biceps.geometry.cells = {3, 1, 8};  // odd across: two heads with fat between
+  c.triceps.geometry.cells = {3, 1, 8};
+  return c;
+}
+
+}  // namespace
+
+TEST(MuscleModel, CoarseBicepsAndTricepsSolveAtSeventyDegrees) {
+  const ModelConfig config = coarse_model();
+  MuscleModel biceps(config, "biceps");
+  const MuscleState b = biceps.solve(70.0, 0.8858);
+  ASSERT_TRUE(b.converged) << b.failure;
+  EXPECT_DOUBLE_EQ(biceps.theta_deg(), 70.0);
+  // A flexor: positive moment about +e_x (MODEL.md §1); its force points from the
+  // insertion towards the origin (up the arm).
+  EXPECT_GT(b.hinge_moment_Nmm, 0.0);
+  EXPECT_GT(b.reaction_N[2], 0.0);
+  EXPECT_GT(b.force_N, 20.0);
+  EXPECT_LT(b.force_N, 2000.0);
+  // Moment arm of the force about the hinge between 5 and 80 mm.
+  EXPECT_GT(b.hinge_moment_Nmm / b.force_N, 5.0);
+  EXPECT_LT(b.hinge_moment_Nmm / b.force_N, 80.0);
+
+  MuscleModel triceps(config, "triceps");
+  const MuscleState t = triceps.solve(70.0, 0.29);
+  ASSERT_TRUE(t.converged) << t.failure;
+  EXPECT_LT(t.hinge_moment_Nmm, 0.0);  // an extensor
+  EXPECT_GT(t.force_N, 20.0);
+  EXPECT_LT(t.force_N, 2000.0);
+  // More activation, more force (same angle, continued from the solved state).
+  const MuscleState t2 = triceps.solve(70.0, 0.6);
+  ASSERT_TRUE(t2.converged) << t2.failure;
+  EXPECT_GT(t2.force_N, t.force_N);
+  EXPECT_EQ(t2.fibre_stretch.size(), std::size_t(24 * 27));
+}
+
+TEST(MuscleModel, RejectsStatesOutsideTheRange) {
+  const ModelConfig config = coarse_model();
+  MuscleModel m(config, "biceps");
+  EXPECT_THROW(m.solve(5.0, 0.5), elbow::InputError);
+  EXPECT_THROW(m.solve(70.0, 1.5), elbow::InputError);
+  EXPECT_THROW(m.solve(std::nan(""), 0.5), elbow::InputError);
+  EXPECT_THROW(MuscleModel(config, "deltoid"), elbow::InputError);
+}
