@@ -1,10 +1,13 @@
 // `elbow muscle-force`: one state (muscle, θ, α) of the upper-limb FE model.
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
 #include "fe_core/errors.hpp"
+#include "equilibrium/lever_arms.hpp"
+#include "tabulate/attachment_lever_arms.hpp"
 #include "tabulate/model_config.hpp"
 #include "tabulate/muscle_model.hpp"
 
@@ -58,6 +61,37 @@ void register_muscle_commands(CLI::App& app) {
       std::printf("  mean fibre stretch %.4f (muscle tissue), %.4f (all points); %d load steps, %d Newton iterations, %.2f s\n",
                   s.mean_fibre_stretch_muscle, s.mean_fibre_stretch_all, s.load_steps, s.newton_iterations, s.wall_s);
     }
+  });
+
+  auto la = std::make_shared<MuscleForceOptions>();
+  la->model = model::default_model_path();
+  CLI::App* lev = app.add_subcommand("lever-arms", "Lever arms of the model's attachment points (tendon excursion) beside the paper's polynomials");
+  lev->add_option("--model", la->model, "model configuration (TOML)")->capture_default_str();
+  lev->add_flag("--json", la->json, "print JSON");
+  lev->callback([la] {
+    const model::LoadedModel loaded = model::load_model_config(la->model);
+    std::vector<double> theta;
+    for (int t = 10; t <= 150; t += 5) theta.push_back(t);
+    const eq::LeverArmTable mine = model::model_lever_arms(loaded.config, theta);
+    const eq::LeverArmTable paper = eq::LeverArms::sample_paper_polynomial(theta, loaded.config.forearm_length_mm);
+    double worst_b = 0, worst_t = 0;
+    nlohmann::json rows = nlohmann::json::array();
+    if (!la->json) std::printf("%9s %12s %12s %12s %12s\n", "theta_deg", "biceps_mm", "paper_B_mm", "triceps_mm", "paper_T_mm");
+    for (std::size_t i = 0; i < theta.size(); ++i) {
+      worst_b = std::max(worst_b, std::abs(mine.biceps_mm[i] - paper.biceps_mm[i]));
+      worst_t = std::max(worst_t, std::abs(mine.triceps_mm[i] - paper.triceps_mm[i]));
+      if (la->json)
+        rows.push_back({{"theta_deg", theta[i]}, {"biceps_mm", mine.biceps_mm[i]}, {"paper_biceps_mm", paper.biceps_mm[i]},
+                        {"triceps_mm", mine.triceps_mm[i]}, {"paper_triceps_mm", paper.triceps_mm[i]}});
+      else
+        std::printf("%9.1f %12.3f %12.3f %12.3f %12.3f\n", theta[i], mine.biceps_mm[i], paper.biceps_mm[i],
+                    mine.triceps_mm[i], paper.triceps_mm[i]);
+    }
+    if (la->json)
+      std::printf("%s\n", nlohmann::json{{"rows", rows}, {"max_abs_difference_biceps_mm", worst_b},
+                                          {"max_abs_difference_triceps_mm", worst_t}}.dump(2).c_str());
+    else
+      std::printf("largest difference to the paper: biceps %.2f mm, triceps %.2f mm\n", worst_b, worst_t);
   });
 }
 
