@@ -10,12 +10,13 @@
 #include "tabulate/attachment_lever_arms.hpp"
 #include "tabulate/model_config.hpp"
 #include "tabulate/muscle_model.hpp"
+#include "tabulate/vtu_output.hpp"
 
 namespace elbow::app {
 namespace {
 
 struct MuscleForceOptions {
-  std::string muscle, model;
+  std::string muscle, model, vtu;
   double theta_deg = 0.0, alpha = 0.0;
   bool json = false;
 };
@@ -31,6 +32,7 @@ void register_muscle_commands(CLI::App& app) {
   cmd->add_option("--alpha", opt->alpha, "activation, 0..1")->required();
   cmd->add_option("--model", opt->model, "model configuration (TOML)")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
+  cmd->add_option("--vtu", opt->vtu, "write the deformed mesh with tissue and fibre fields (ParaView .vtu)");
   cmd->callback([opt] {
     model::check_state_input(opt->theta_deg, opt->alpha);
     const model::LoadedModel loaded = model::load_model_config(opt->model);
@@ -39,6 +41,7 @@ void register_muscle_commands(CLI::App& app) {
     if (!s.converged)
       throw NotConverged(opt->muscle + " at theta " + std::to_string(opt->theta_deg) + ", alpha " +
                          std::to_string(opt->alpha) + ": " + s.failure);
+    if (!opt->vtu.empty()) model::write_vtu(opt->vtu, m.solver(), {s.fibre_stretch, {}});
     if (opt->json) {
       nlohmann::json j{{"muscle", opt->muscle},
                        {"theta_deg", s.theta_deg},

@@ -78,6 +78,24 @@ void BM_FactorizeAndSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_FactorizeAndSolve)->Unit(benchmark::kMillisecond);
 
+// Forward/back substitution alone with an existing factorisation (the cost of reusing it).
+void BM_SolveWithFactorization(benchmark::State& state) {
+  Body b;
+  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
+  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
+  Assembler assembler(solver.mesh(), solver.dofs());
+  Eigen::VectorXd R;
+  assembler.assemble(solver.law(), solver.state(), R, true);
+  SparseLuSolver lu;
+  lu.factorize(assembler.matrix());
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Ones(solver.dofs().n_free());
+  for (auto _ : state) {
+    Eigen::VectorXd x = lu.solve(rhs);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_SolveWithFactorization)->Unit(benchmark::kMillisecond);
+
 // Cold solve from the stress-free reference to 30 % stretch at α = 1 (adaptive steps).
 void BM_NewtonTo30PercentStretch(benchmark::State& state) {
   Body b;

@@ -1,0 +1,92 @@
+#include "tabulate/vtu_output.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "fe_core/errors.hpp"
+
+namespace elbow::model {
+namespace {
+
+// VTK's hex27 order as (i, j, k) ∈ {0, 1, 2}³ grid positions: corners, the 12 edge
+// midpoints, the 6 face centres (−x, +x, −y, +y, −z, +z) and the centre (VTK file formats, cell type 29).
+constexpr int vtk_ijk[27][3] = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {0, 0, 2}, {2, 0, 2}, {2, 2, 2},
+                                {0, 2, 2}, {1, 0, 0}, {2, 1, 0}, {1, 2, 0}, {0, 1, 0}, {1, 0, 2}, {2, 1, 2},
+                                {1, 2, 2}, {0, 1, 2}, {0, 0, 1}, {2, 0, 1}, {2, 2, 1}, {0, 2, 1}, {0, 1, 1},
+                                {2, 1, 1}, {1, 0, 1}, {1, 2, 1}, {1, 1, 0}, {1, 1, 2}, {1, 1, 1}};
+
+}  // namespace
+
+int vtk_to_hex27(int k) { return vtk_ijk[k][0] + 3 * vtk_ijk[k][1] + 9 * vtk_ijk[k][2]; }
+
+void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields) {
+  const fe::Mesh& mesh = solver.mesh();
+  const int n_nodes = mesh.n_nodes(), n_el = mesh.n_elements();
+  const std::string tmp = path + ".tmp";
+  std::ofstream out(tmp);
+  if (!out) throw InputError(path + ": cannot write VTU file");
+  out.precision(std::numeric_limits<double>::max_digits10);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n_nodes << "\" NumberOfCells=\"" << n_el << "\">\n";
+  out << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (int n = 0; n < n_nodes; ++n) {
+    const fe::Vec3 x = solver.node_position(n);
+    out << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
+  }
+  out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (int e = 0; e < n_el; ++e) {
+    for (int k = 0; k < 27; ++k) out << mesh.elements[e][vtk_to_hex27(k)] << (k == 26 ? '\n' : ' ');
+  }
+  out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
+  for (int e = 0; e < n_el; ++e) out << 27 * (e + 1) << '\n';
+  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (int e = 0; e < n_el; ++e) out << "29\n";
+  out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement_mm\">\n"
+      << "<DataArray type=\"Float64\" Name=\"displacement_mm\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (int n = 0; n < n_nodes; ++n) {
+    const fe::Vec3 u = solver.node_position(n) - mesh.X[n];
+    out << u[0] << ' ' << u[1] << ' ' << u[2] << '\n';
+  }
+  out << "</DataArray>\n";
+  if (!fields.contact_pressure_MPa.empty()) {
+    out << "<DataArray type=\"Float64\" Name=\"contact_pressure_MPa\" format=\"ascii\">\n";
+    for (double p : fields.contact_pressure_MPa) out << p << '\n';
+    out << "</DataArray>\n";
+  }
+  out << "</PointData>\n<CellData Scalars=\"fibre_stretch_mean\">\n";
+  const auto cell_scalar = [&](const char* name, auto value) {
+    out << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (int e = 0; e < n_el; ++e) out << value(e) << '\n';
+    out << "</DataArray>\n";
+  };
+  cell_scalar("gamma_M", [&](int e) { return mesh.tissue[e].gamma_M; });
+  cell_scalar("gamma_ST", [&](int e) { return double(mesh.tissue[e].gamma_ST); });
+  if (fields.fibre_stretch.size() == std::size_t(n_el) * 27) {
+    const auto stat = [&](int e, int which) {
+      double lo = 1e300, hi = -1e300, sum = 0;
+      for (int q = 0; q < 27; ++q) {
+        const double v = fields.fibre_stretch[std::size_t(e) * 27 + q];
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        sum += v;
+      }
+      return which == 0 ? sum / 27 : (which == 1 ? lo : hi);
+    };
+    cell_scalar("fibre_stretch_mean", [&](int e) { return stat(e, 0); });
+    cell_scalar("fibre_stretch_min", [&](int e) { return stat(e, 1); });
+    cell_scalar("fibre_stretch_max", [&](int e) { return stat(e, 2); });
+  }
+  out << "<DataArray type=\"Float64\" Name=\"fibre_direction\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (int e = 0; e < n_el; ++e) {
+    const fe::Vec3 a = mesh.tissue[e].fibre[13];  // the element's centre Gauss point
+    out << a[0] << ' ' << a[1] << ' ' << a[2] << '\n';
+  }
+  out << "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  out.close();
+  if (!out) throw InputError(path + ": writing the VTU file failed");
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace elbow::model

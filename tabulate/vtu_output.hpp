@@ -1,0 +1,23 @@
+#pragma once
+// ParaView output of a solved muscle state: the deformed hex27 mesh as VTK triquadratic
+// hexahedra (ASCII .vtu) with displacement and contact pressure at the nodes and γ^M,
+// γ^ST, fibre direction and fibre stretch (mean, min, max over the 27 Gauss points) per cell.
+#include <string>
+#include <vector>
+
+#include "fe_core/static_solver.hpp"
+
+namespace elbow::model {
+
+struct VtuFields {
+  std::vector<float> fibre_stretch;     // [n_elements × 27], as in MuscleState
+  std::vector<double> contact_pressure_MPa;  // per node (empty: not written)
+};
+
+// Writes atomically (temp file + rename). Throws elbow::InputError if the path is unwritable.
+void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields);
+
+// Position in our tensor-product hex27 order of VTK's node k (VTK_TRIQUADRATIC_HEXAHEDRON).
+int vtk_to_hex27(int k);
+
+}  // namespace elbow::model
