@@ -9,6 +9,7 @@ void register_material_command(CLI::App& app);     // cmd_material.cpp
 void register_block_command(CLI::App& app);        // cmd_block.cpp
 void register_equilibrium_commands(CLI::App& app); // cmd_solve.cpp: import-table, solve ...
 void register_demo_command(CLI::App& app);         // cmd_demo.cpp
-void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force
+void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force, lever-arms
+void register_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
 
 }  // namespace elbow::app

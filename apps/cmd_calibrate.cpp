@@ -1,0 +1,139 @@
+// `elbow calibrate`: fit the parametric geometry to the paper's force tables (NLopt), or
+// with --check compare the current model with them on a dense grid.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "equilibrium/paper_import.hpp"
+#include "fe_core/errors.hpp"
+#include "tabulate/calibration.hpp"
+
+namespace elbow::app {
+namespace {
+
+struct CalibrateOptions {
+  std::string model = model::default_model_path();
+  std::string paper = ELBOW_PAPER_TABLES;
+  std::vector<std::string> muscles{"biceps", "triceps"};
+  int max_evaluations = 40;
+  bool write = false, check = false, json = false;
+};
+
+std::vector<double> range(double a, double b, double step) {
+  std::vector<double> v;
+  for (int i = 0; a + i * step <= b + 1e-9; ++i) v.push_back(a + i * step);
+  return v;
+}
+
+// Shape checks of issue 3: B decreasing in θ, T peaking between 105° and 125° (at α = 1).
+nlohmann::json shape_of(const model::Comparison& c, const std::string& muscle) {
+  std::vector<std::pair<double, double>> at_full;  // (θ, F) at α = 1
+  for (const auto& p : c.points)
+    if (p.alpha == 1.0) at_full.emplace_back(p.theta_deg, p.model_N);
+  std::sort(at_full.begin(), at_full.end());
+  if (muscle == "biceps") {
+    bool decreasing = true;
+    for (std::size_t i = 1; i < at_full.size(); ++i) decreasing = decreasing && at_full[i].second < at_full[i - 1].second;
+    return {{"biceps_decreasing_in_theta_at_alpha_1", decreasing}};
+  }
+  const auto peak = std::max_element(at_full.begin(), at_full.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  return {{"triceps_peak_theta_deg_at_alpha_1", peak == at_full.end() ? 0.0 : peak->first}};
+}
+
+nlohmann::json comparison_json(const model::Comparison& c, const std::string& muscle) {
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : c.points)
+    pts.push_back({{"theta_deg", p.theta_deg}, {"alpha", p.alpha}, {"paper_N", p.paper_N}, {"model_N", p.model_N},
+                   {"converged", p.converged}});
+  return {{"n_points", c.points.size()},           {"rms_relative", c.rms_relative},
+          {"max_relative", c.max_relative},        {"n_failed", c.n_failed},
+          {"mean_stretch_all_points", c.mean_stretch_all}, {"mean_stretch_muscle", c.mean_stretch_muscle},
+          {"wall_s", c.wall_s},                    {"shape", shape_of(c, muscle)},
+          {"points", pts}};
+}
+
+void print_comparison(const std::string& muscle, const model::Comparison& c) {
+  std::printf("%s: %zu points, RMS relative deviation %.1f %%, max %.1f %%, %d not converged, %.0f s\n", muscle.c_str(),
+              c.points.size(), 100 * c.rms_relative, 100 * c.max_relative, c.n_failed, c.wall_s);
+  std::printf("  mean fibre stretch at theta_0, alpha 0: %.4f (all points), %.4f (muscle tissue)\n", c.mean_stretch_all,
+              c.mean_stretch_muscle);
+  std::printf("  %s\n", shape_of(c, muscle).dump().c_str());
+}
+
+}  // namespace
+
+void register_calibrate_command(CLI::App& app) {
+  auto opt = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand("calibrate", "Fit the model geometry to the paper's force tables (NLopt)");
+  cmd->add_option("--model", opt->model, "model configuration (TOML)")->capture_default_str();
+  cmd->add_option("--paper", opt->paper, "the paper's force tables (CSV)")->capture_default_str();
+  cmd->add_option("--muscles", opt->muscles, "muscles to calibrate")->delimiter(',');
+  cmd->add_option("--max-evaluations", opt->max_evaluations, "NLopt objective evaluations per muscle")->capture_default_str();
+  cmd->add_flag("--write", opt->write, "write the calibrated values into the model file");
+  cmd->add_flag("--check", opt->check, "only compare the current model with the paper on theta 10:150:10 x alpha 0:1:0.1");
+  cmd->add_flag("--json", opt->json, "print JSON");
+  cmd->callback([opt] {
+    for (const auto& m : opt->muscles)
+      if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
+    if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
+    const model::LoadedModel loaded = model::load_model_config(opt->model);
+    const eq::ForceTable paper = eq::import_paper_csv(opt->paper);
+    const std::size_t n = opt->muscles.size();
+    nlohmann::json out = nlohmann::json::object();
+    if (opt->check) {
+      std::vector<model::Comparison> results(n);
+      std::vector<std::thread> workers;
+      for (std::size_t i = 0; i < n; ++i)
+        workers.emplace_back([&, i] {
+          results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, range(10, 150, 10), range(0, 1, 0.1));
+        });
+      for (auto& w : workers) w.join();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (opt->json) out[opt->muscles[i]] = comparison_json(results[i], opt->muscles[i]);
+        else print_comparison(opt->muscles[i], results[i]);
+      }
+      if (opt->json) std::printf("%s\n", out.dump(2).c_str());
+      return;
+    }
+    model::CalibrationOptions co;
+    co.max_evaluations = opt->max_evaluations;
+    std::vector<model::CalibrationResult> results(n);
+    std::vector<std::thread> workers;
+    for (std::size_t i = 0; i < n; ++i)
+      workers.emplace_back([&, i] { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
+    for (auto& w : workers) w.join();
+    std::string text = loaded.text;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& r = results[i];
+      const model::MuscleConfig calibrated = model::apply_knobs(loaded.config.muscle(opt->muscles[i]), r.best);
+      text = model::write_knobs_into(text, opt->muscles[i], calibrated);
+      if (opt->json) {
+        out[opt->muscles[i]] = {{"lambda_pre", r.best.lambda_pre}, {"section_scale", r.best.section_scale},
+                                {"tendon_scale", r.best.tendon_scale}, {"objective", r.objective},
+                                {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
+                                {"fit", comparison_json(r.fit, opt->muscles[i])}};
+      } else {
+        std::printf("%s: lambda_pre %.4f, section scale %.4f, tendon scale %.4f; objective %.4g after %d evaluations (%s)\n",
+                    opt->muscles[i].c_str(), r.best.lambda_pre, r.best.section_scale, r.best.tendon_scale, r.objective,
+                    r.n_evaluations, r.status.c_str());
+        print_comparison(opt->muscles[i], r.fit);
+      }
+    }
+    model::parse_model_config(text, opt->model);  // the rewritten file must still be a valid model
+    if (opt->write) {
+      const std::string tmp = opt->model + ".tmp";
+      std::ofstream(tmp) << text;
+      std::filesystem::rename(tmp, opt->model);
+      if (!opt->json) std::printf("wrote the calibrated values into %s\n", opt->model.c_str());
+    }
+    if (opt->json) std::printf("%s\n", out.dump(2).c_str());
+  });
+}
+
+}  // namespace elbow::app

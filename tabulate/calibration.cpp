@@ -1,0 +1,157 @@
+#include "tabulate/calibration.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <regex>
+#include <sstream>
+
+#include "equilibrium/bicubic.hpp"
+#include "equilibrium/nlopt_minimizer.hpp"
+#include "fe_core/errors.hpp"
+#include "tabulate/muscle_model.hpp"
+
+namespace elbow::model {
+namespace {
+
+// MODEL.md §8: the paper's mean fibre stretch at θ₀, α = 0.
+double paper_mean_stretch(const std::string& muscle) { return muscle == "biceps" ? 1.146 : 1.071; }
+
+const eq::MuscleTable& paper_muscle(const eq::ForceTable& t, const std::string& muscle) {
+  return muscle == "biceps" ? t.biceps : t.triceps;
+}
+
+}  // namespace
+
+MuscleConfig apply_knobs(const MuscleConfig& base, const MuscleKnobs& k) {
+  MuscleConfig m = base;
+  m.material.lambda_pre_M = k.lambda_pre;
+  for (int i = 0; i < 2; ++i) {
+    m.geometry.belly_half_axes_mm[i] *= k.section_scale;
+    m.geometry.tendon_half_axes_mm[i] *= k.section_scale;
+  }
+  m.geometry.origin_tendon_fraction *= k.tendon_scale;
+  m.geometry.insertion_tendon_fraction *= k.tendon_scale;
+  return m;
+}
+
+double ComparisonPoint::relative_error() const {
+  // A floor of 50 N keeps the nearly force-free corners (biceps at 150°, passive) from
+  // dominating with huge relative errors of a few newtons.
+  return converged ? (model_N - paper_N) / std::max(paper_N, 50.0) : 1.0;
+}
+
+Comparison compare_with_paper(const ModelConfig& config, const std::string& muscle, const eq::ForceTable& paper,
+                              const std::vector<double>& theta_deg, const std::vector<double>& alpha) {
+  const auto start = std::chrono::steady_clock::now();
+  const eq::MuscleTable& pm = paper_muscle(paper, muscle);
+  const eq::BicubicSurface surface(paper.theta_deg, pm.alpha, pm.force_N, pm.converged);
+  Comparison c;
+  MuscleModel model(config, muscle);
+  const MuscleState ref = model.solve(config.reference_angle_deg, 0.0);
+  c.mean_stretch_all = ref.mean_fibre_stretch_all;
+  c.mean_stretch_muscle = ref.mean_fibre_stretch_muscle;
+  for (std::size_t i = 0; i < theta_deg.size(); ++i) {
+    for (std::size_t jj = 0; jj < alpha.size(); ++jj) {
+      const std::size_t j = i % 2 == 0 ? jj : alpha.size() - 1 - jj;  // snake: small steps only
+      ComparisonPoint p{theta_deg[i], alpha[j], surface.evaluate(theta_deg[i], alpha[j]).value, 0.0, false};
+      const MuscleState s = model.solve(p.theta_deg, p.alpha);
+      p.converged = s.converged;
+      p.model_N = s.force_N;
+      c.points.push_back(p);
+    }
+  }
+  double sum2 = 0.0;
+  for (const ComparisonPoint& p : c.points) {
+    const double r = p.relative_error();
+    sum2 += r * r;
+    c.max_relative = std::max(c.max_relative, std::abs(r));
+    c.n_failed += p.converged ? 0 : 1;
+  }
+  c.rms_relative = std::sqrt(sum2 / double(c.points.size()));
+  c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return c;
+}
+
+CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string& muscle, const eq::ForceTable& paper,
+                                   const CalibrationOptions& options) {
+  const MuscleConfig& base = config.muscle(muscle);
+  CalibrationResult r;
+  r.start = {base.material.lambda_pre_M, 1.0, 1.0};
+  double best = std::numeric_limits<double>::infinity();
+  const double target_stretch = paper_mean_stretch(muscle);
+  const eq::Objective objective = [&](const std::vector<double>& x) {
+    ModelConfig trial = config;
+    const MuscleKnobs k{x[0], x[1], x[2]};
+    (muscle == "biceps" ? trial.biceps : trial.triceps) = apply_knobs(base, k);
+    Comparison c;
+    try {
+      c = compare_with_paper(trial, muscle, paper, options.theta_deg, options.alpha);
+    } catch (const InputError&) {
+      return 1e3;  // knobs that make an invalid geometry
+    }
+    const double ds = (c.mean_stretch_all - target_stretch) / target_stretch;
+    const double f = c.rms_relative * c.rms_relative + options.stretch_weight * ds * ds;
+    if (f < best) {
+      best = f;
+      r.best = k;
+      r.fit = c;
+    }
+    return f;
+  };
+  eq::MinimizerOptions mo;
+  mo.algorithm = eq::MinimizerAlgorithm::bobyqa;
+  mo.max_evaluations = options.max_evaluations;
+  mo.xtol_rel = 1e-3;
+  mo.initial_step = {0.05, 0.15, 0.2};
+  const eq::MinimizerResult m =
+      eq::minimize_bounded(objective, {r.start.lambda_pre, 1.0, 1.0}, {1.0, 0.4, 0.2}, {1.8, 3.0, 2.5}, mo);
+  r.objective = best;
+  r.n_evaluations = m.n_evaluations;
+  r.status = m.status;
+  return r;
+}
+
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  std::string t = s.str();
+  if (t.find_first_of(".e") == std::string::npos) t += ".0";
+  return t;
+}
+
+// Replaces `key = value` inside one [section] of TOML text, keeping any trailing comment.
+std::string replace_in_section(const std::string& text, const std::string& section, const std::string& key,
+                               const std::string& value) {
+  const std::string header = "[" + section + "]";
+  const std::size_t begin = text.find(header);
+  if (begin == std::string::npos) throw InputError("model file has no [" + section + "] section");
+  std::size_t end = text.find("\n[", begin + header.size());
+  if (end == std::string::npos) end = text.size();
+  std::string body = text.substr(begin, end - begin);
+  const std::regex line("(\\n" + key + "\\s*=\\s*)[^#\\n]*?(\\s*(#[^\\n]*)?)(?=\\n|$)");
+  if (!std::regex_search(body, line)) throw InputError("model file has no key '" + key + "' in [" + section + "]");
+  body = std::regex_replace(body, line, "$1" + value + "$2", std::regex_constants::format_first_only);
+  return text.substr(0, begin) + body + text.substr(end);
+}
+
+}  // namespace
+
+std::string write_knobs_into(const std::string& toml_text, const std::string& muscle, const MuscleConfig& m) {
+  const auto pair = [](const std::array<double, 2>& a) {
+    std::ostringstream s;
+    s << '[' << format_number(a[0]) << ", " << format_number(a[1]) << ']';
+    return s.str();
+  };
+  std::string t = replace_in_section(toml_text, muscle + ".material", "lambda_pre", format_number(m.material.lambda_pre_M));
+  t = replace_in_section(t, muscle + ".geometry", "belly_half_axes_mm", pair(m.geometry.belly_half_axes_mm));
+  t = replace_in_section(t, muscle + ".geometry", "tendon_half_axes_mm", pair(m.geometry.tendon_half_axes_mm));
+  t = replace_in_section(t, muscle + ".geometry", "origin_tendon_fraction", format_number(m.geometry.origin_tendon_fraction));
+  t = replace_in_section(t, muscle + ".geometry", "insertion_tendon_fraction",
+                         format_number(m.geometry.insertion_tendon_fraction));
+  return t;
+}
+
+}  // namespace elbow::model
