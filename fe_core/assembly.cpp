@@ -113,7 +113,79 @@ AssemblyStatus Assembler::assemble(const MuscleLaw& law, const Eigen::VectorXd& 
       }
     }
   }
+  if (contact_) assemble_contact(U, R, want_K, dU_constrained, coupling, status);
   return status;
+}
+
+void Assembler::gather_face(const BoundaryFace& face, const Eigen::VectorXd& U, FaceCoordinates& X,
+                            FaceCoordinates& x) const {
+  const auto& d = element_dofs_[face.element];
+  for (int a = 0; a < n_face_nodes; ++a) {
+    const int la = face.local_nodes[a];
+    const Vec3& Xa = mesh_.X[mesh_.elements[face.element][la]];
+    X.row(a) = Xa.transpose();
+    for (int k = 0; k < 3; ++k) x(a, k) = Xa[k] + U[d[3 * la + k]];
+  }
+}
+
+void Assembler::assemble_contact(const Eigen::VectorXd& U, Eigen::VectorXd& R, bool want_K,
+                                 const Eigen::VectorXd* dU_constrained, Eigen::VectorXd* coupling,
+                                 AssemblyStatus& status) {
+  const bool want_coupling = dU_constrained && coupling;
+  const bool need_K = want_K || want_coupling;
+  double* values = K_.valuePtr();
+  FaceCoordinates Xf, xf;
+  FaceVector Rf;
+  FaceMatrix Kf;
+  for (const BoundaryFace& face : contact_->faces) {
+    gather_face(face, U, Xf, xf);
+    const FaceContactResult r =
+        contact_face(*contact_->bone, contact_->penalty_N_per_mm3, Xf, xf, Rf, need_K ? &Kf : nullptr);
+    status.contact.add(r);
+    if (r.n_active == 0) continue;
+    const auto& d = element_dofs_[face.element];
+    // Face DoF 3a + k is element DoF 3 local_nodes[a] + k: reuse the element's slots.
+    std::array<int, n_face_dofs> local;
+    for (int a = 0; a < n_face_nodes; ++a)
+      for (int k = 0; k < 3; ++k) local[3 * a + k] = 3 * face.local_nodes[a] + k;
+    for (int i = 0; i < n_face_dofs; ++i) R[d[local[i]]] += Rf[i];
+    if (want_K) {
+      const auto& map = value_index_[face.element];
+      for (int j = 0; j < n_face_dofs; ++j)
+        for (int i = 0; i < n_face_dofs; ++i) {
+          const int slot = map[local[i] + n_element_dofs * local[j]];
+          if (slot >= 0) values[slot] += Kf(i, j);
+        }
+    }
+    if (want_coupling) {
+      FaceVector dUf;
+      for (int j = 0; j < n_face_dofs; ++j) {
+        const int dof = d[local[j]];
+        dUf[j] = dofs_.free_index(dof) < 0 ? (*dU_constrained)[dof] : 0.0;
+      }
+      if (dUf.isZero(0.0)) continue;
+      const FaceVector f = Kf * dUf;
+      for (int i = 0; i < n_face_dofs; ++i) {
+        const int fi = dofs_.free_index(d[local[i]]);
+        if (fi >= 0) (*coupling)[fi] += f[i];
+      }
+    }
+  }
+}
+
+ContactTotals Assembler::contact_state(const Eigen::VectorXd& U, std::vector<FaceContactResult>* faces) const {
+  ContactTotals totals;
+  if (faces) faces->clear();
+  if (!contact_) return totals;
+  FaceCoordinates Xf, xf;
+  FaceVector Rf;
+  for (const BoundaryFace& face : contact_->faces) {
+    gather_face(face, U, Xf, xf);
+    const FaceContactResult r = contact_face(*contact_->bone, contact_->penalty_N_per_mm3, Xf, xf, Rf, nullptr);
+    totals.add(r);
+    if (faces) faces->push_back(r);
+  }
+  return totals;
 }
 
 }  // namespace elbow::fe

@@ -1,7 +1,7 @@
 #pragma once
 // Global DoF numbering and assembly of the mixed u–p system into a sparse matrix with a
-// fixed pattern. Assembly sees element vectors/matrices and DoF numbers only, never a
-// material's formulas.
+// fixed pattern. Assembly sees element and contact-face vectors/matrices and DoF numbers
+// only, never a material's or a contact law's formulas.
 //
 // Global layout: displacement of node n, component d at 3n + d; pressure node q at
 // 3 n_nodes + q. Constrained (Dirichlet) DoFs are removed from the linear system; the
@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 
+#include "fe_core/contact.hpp"
 #include "fe_core/mesh.hpp"
 #include "fe_core/mixed_element.hpp"
 #include "fe_core/sparse_solver.hpp"
@@ -35,6 +36,7 @@ class DofMap {
 struct AssemblyStatus {
   bool valid = true;   // every Gauss point has J > 0
   double min_J = 0.0;
+  ContactTotals contact;  // zero without an active contact set
 };
 
 class Assembler {
@@ -52,13 +54,25 @@ class Assembler {
 
   int n_nonzeros() const { return int(K_.nonZeros()); }
 
+  // Contact faces assembled with the elements from now on; nullptr switches contact off.
+  // Not owned. A face's DoFs are its element's, so the matrix pattern does not change.
+  void set_contact(const ContactSet* contact) { contact_ = contact; }
+  const ContactSet* contact() const { return contact_; }
+  // Evaluates the contact set at state U without assembling; per-face results if asked.
+  ContactTotals contact_state(const Eigen::VectorXd& U, std::vector<FaceContactResult>* faces = nullptr) const;
+
  private:
+  void gather_face(const BoundaryFace& face, const Eigen::VectorXd& U, FaceCoordinates& X, FaceCoordinates& x) const;
+  void assemble_contact(const Eigen::VectorXd& U, Eigen::VectorXd& R, bool want_K,
+                        const Eigen::VectorXd* dU_constrained, Eigen::VectorXd* coupling, AssemblyStatus& status);
+
   const Mesh& mesh_;
   const DofMap& dofs_;
   SparseMatrix K_;
   std::vector<std::array<int, n_element_dofs>> element_dofs_;
   // Position in K_'s value array of local entry (i, j) of element e, or −1.
   std::vector<std::array<int, n_element_dofs * n_element_dofs>> value_index_;
+  const ContactSet* contact_ = nullptr;
 };
 
 }  // namespace elbow::fe

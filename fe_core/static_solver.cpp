@@ -65,6 +65,26 @@ Vec3 StaticSolver::reaction_N(const std::vector<int>& nodes) const {
 
 Vec3 StaticSolver::node_position(int n) const { return mesh_.X[n] + U_.segment<3>(3 * n); }
 
+void StaticSolver::set_contact(ContactSet contact) {
+  contact.validate(mesh_);
+  contact_ = std::move(contact);
+  contact_enabled_ = true;
+  assembler_->set_contact(&contact_);
+}
+
+void StaticSolver::set_contact_enabled(bool enabled) {
+  contact_enabled_ = enabled;
+  assembler_->set_contact(contact_enabled() ? &contact_ : nullptr);
+}
+
+ContactTotals StaticSolver::contact_totals() const { return assembler_->contact_state(U_); }
+
+std::vector<FaceContactResult> StaticSolver::contact_faces() const {
+  std::vector<FaceContactResult> faces;
+  assembler_->contact_state(U_, &faces);
+  return faces;
+}
+
 double StaticSolver::merit(double r_u, double r_p) const {
   const double rp = volume_to_force_ * r_p;
   return r_u * r_u + rp * rp;

@@ -15,6 +15,7 @@
 #include <Eigen/Dense>
 
 #include "fe_core/assembly.hpp"
+#include "fe_core/contact.hpp"
 #include "fe_core/material.hpp"
 #include "fe_core/mesh.hpp"
 
@@ -101,6 +102,21 @@ class StaticSolver {
   const NewtonOptions& options() const { return options_; }
   NewtonOptions& options() { return options_; }
 
+  // Frictionless penalty contact of the set's faces with its bone (MODEL.md §5), switched
+  // on. The bone must outlive the solver. Throws elbow::InputError if the set is invalid.
+  void set_contact(ContactSet contact);
+  // Off: the body ignores the bone (the no-contact comparison of the paper's Fig. 10).
+  void set_contact_enabled(bool enabled);
+  bool contact_enabled() const { return contact_enabled_ && contact_.bone; }
+  const ContactSet& contact() const { return contact_; }
+  // Contact at the current state (zero when off): the bone's resultant force on the body,
+  // ∫ t dA, and ∫ |t| dA.
+  ContactTotals contact_totals() const;
+  Vec3 contact_force_N() const { return contact_totals().force_N; }
+  double contact_normal_integral_N() const { return contact_totals().normal_integral_N; }
+  // Per contact face at the current state: Gauss point positions and |t| (for VTU output).
+  std::vector<FaceContactResult> contact_faces() const;
+
  private:
   bool predictor(const Eigen::VectorXd& dU_constrained);
   double merit(double r_u, double r_p) const;
@@ -114,6 +130,8 @@ class StaticSolver {
   SparseLuSolver lu_;
   Eigen::VectorXd U_, R_;
   std::vector<int> free_u_, free_p_;  // global ids of free displacement / pressure DoFs
+  ContactSet contact_;
+  bool contact_enabled_ = false;
   double V_ref_ = 0.0, volume_to_force_ = 1.0;
 };
 

@@ -1,0 +1,78 @@
+#pragma once
+// Frictionless penalty contact of a body's boundary faces with a rigid bone (MODEL.md §5,
+// paper eqs 18–22). At each 3×3 Gauss point of a 9-node face, with reference area dA:
+//   g = max(0, −φ(x)),  traction on the body t = ε g ∇φ(x)  (per reference area),
+//   R_a = −∫ t N_a dA           (R = R_int − f_ext, the FE core's convention),
+//   K_ab = ∫ ε (∇φ ∇φᵀ − g H_φ) N_a N_b dA   (Heaviside of g, plus the curvature of φ).
+// R is the exact gradient of the penalty energy ∫ ½ ε g² dA, so K is symmetric.
+// The face kernel sees face node coordinates and a bone, never global DoFs.
+#include <array>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "fe_core/bone.hpp"
+#include "fe_core/mesh.hpp"
+
+namespace elbow::fe {
+
+constexpr int n_face_nodes = 9;
+constexpr int n_face_points = 9;
+constexpr int n_face_dofs = 3 * n_face_nodes;
+using FaceCoordinates = Eigen::Matrix<double, n_face_nodes, 3>;
+using FaceVector = Eigen::Matrix<double, n_face_dofs, 1>;
+using FaceMatrix = Eigen::Matrix<double, n_face_dofs, n_face_dofs>;
+
+// A face of one hex27 element. local_face ∈ 0..5 = xi_min, xi_max, eta_min, eta_max,
+// zeta_min, zeta_max (the GridFace order). local_nodes are the element-local node indices
+// as a 3×3 tensor-product quad, face node p + 3q at face coordinates (s_p, t_q), ordered so
+// that ∂X/∂s × ∂X/∂t points out of a positively oriented element.
+struct BoundaryFace {
+  int element = -1;
+  int local_face = -1;
+  std::array<int, n_face_nodes> local_nodes{};
+};
+
+std::array<int, n_face_nodes> hex27_face_nodes(int local_face);
+BoundaryFace make_boundary_face(int element, int local_face);
+// Every element face not shared with another element (matched by its face-centre node).
+std::vector<BoundaryFace> boundary_faces(const Mesh& mesh);
+// The element faces making up one logical face of a structured mesh (e.g. a swept
+// muscle's lateral surface is xi_min, xi_max, eta_min, eta_max).
+std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, GridFace face);
+
+struct FaceContactResult {
+  Vec3 force_N = Vec3::Zero();     // ∫ t dA: the bone's force on the body
+  double normal_integral_N = 0.0;  // ∫ |t| dA
+  double energy_Nmm = 0.0;         // ∫ ½ ε g² dA, the potential whose gradient is R
+  double max_penetration_mm = 0.0;
+  int n_active = 0;                // Gauss points with g > 0
+  std::array<Vec3, n_face_points> x_mm;             // current Gauss point positions
+  std::array<double, n_face_points> traction_MPa;   // |t| per Gauss point (index p + 3q)
+};
+
+// X: reference face node coordinates (rows), x: current ones. Fills R, and K when non-null.
+FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, const FaceCoordinates& X,
+                               const FaceCoordinates& x, FaceVector& R, FaceMatrix* K);
+
+// One body's contact with one bone. The bone is not owned and must outlive every user.
+struct ContactSet {
+  const RigidBone* bone = nullptr;
+  double penalty_N_per_mm3 = 0.0;  // ε: pressure (MPa) per mm of penetration
+  std::vector<BoundaryFace> faces;
+  // Throws elbow::InputError if the bone is missing, ε is not positive or a face does not
+  // belong to the mesh.
+  void validate(const Mesh& mesh) const;
+};
+
+// Sums over a contact set's faces at one state.
+struct ContactTotals {
+  Vec3 force_N = Vec3::Zero();
+  double normal_integral_N = 0.0;
+  double energy_Nmm = 0.0;
+  double max_penetration_mm = 0.0;
+  int n_active_points = 0;
+  void add(const FaceContactResult& face);
+};
+
+}  // namespace elbow::fe
