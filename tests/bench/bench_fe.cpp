@@ -1,11 +1,14 @@
 // FE core benchmarks on a 3×3×16-element hex27 swept muscle-like body (spindle-shaped,
-// 120 mm long): assembly, one factorisation + solve, and a full Newton solve to 30 %
-// fibre stretch at α = 1. Counters report DoFs, non-zeros and Newton iterations.
+// 120 mm long): assembly (also with contact on the lateral surface), one factorisation +
+// solve, a full Newton solve to 30 % fibre stretch at α = 1, and the contact face kernel
+// on the humerus. Counters report DoFs, non-zeros and Newton iterations.
 #include <cmath>
 
 #include <benchmark/benchmark.h>
 
 #include "fe_core/assembly.hpp"
+#include "fe_core/bone.hpp"
+#include "fe_core/contact.hpp"
 #include "fe_core/sparse_solver.hpp"
 #include "fe_core/static_solver.hpp"
 
@@ -58,6 +61,44 @@ void BM_Assembly(benchmark::State& state) {
   state.counters["elements"] = solver.mesh().n_elements();
 }
 BENCHMARK(BM_Assembly)->Unit(benchmark::kMillisecond);
+
+// The same assembly plus the 192 lateral faces against a plane that cuts into the belly.
+void BM_AssemblyWithContact(benchmark::State& state) {
+  Body b;
+  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
+  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
+  Assembler assembler(solver.mesh(), solver.dofs());
+  const PlaneBone plane(Vec3(0, 8, 0), Vec3(0, -1, 0));
+  ContactSet contact{&plane, 10.0, {}};
+  for (GridFace g : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})
+    for (const BoundaryFace& f : grid_boundary_faces(solver.mesh(), g)) contact.faces.push_back(f);
+  assembler.set_contact(&contact);
+  Eigen::VectorXd R;
+  AssemblyStatus status;
+  for (auto _ : state) {
+    status = assembler.assemble(solver.law(), solver.state(), R, true);
+    benchmark::DoNotOptimize(R.data());
+  }
+  state.counters["faces"] = double(contact.faces.size());
+  state.counters["active_points"] = status.contact.n_active_points;
+}
+BENCHMARK(BM_AssemblyWithContact)->Unit(benchmark::kMillisecond);
+
+// One 9-node face, all points penetrating the humerus' posterior fillet, with tangent.
+void BM_ContactFaceHumerus(benchmark::State& state) {
+  const HumerusBone humerus{HumerusParams{}};
+  FaceCoordinates X;
+  for (int q = 0; q < 3; ++q)
+    for (int p = 0; p < 3; ++p) X.row(p + 3 * q) << 2.0 * (p - 1), -9.3, 11.0 + 2.0 * (q - 1);
+  FaceVector R;
+  FaceMatrix K;
+  for (auto _ : state) {
+    const FaceContactResult r = contact_face(humerus, 10.0, X, X, R, &K);
+    benchmark::DoNotOptimize(K.data());
+    benchmark::DoNotOptimize(r.n_active);
+  }
+}
+BENCHMARK(BM_ContactFaceHumerus)->Unit(benchmark::kMicrosecond);
 
 void BM_FactorizeAndSolve(benchmark::State& state) {
   Body b;

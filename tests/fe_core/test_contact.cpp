@@ -318,3 +318,51 @@ TEST(Contact, SwitchedOffTheBlockPassesThroughTheBone) {
   EXPECT_EQ(r.normal_integral_N, 0.0);
   EXPECT_LT(r.top_reaction_N.norm(), 1e-9);  // a rigid translation
 }
+
+// A tendon-like strip behind the distal humerus (10 × 4 mm, 60 mm long) with its proximal
+// end fixed and its distal end swung about the hinge axis like the olecranon in flexion:
+// it wraps the trochlea. Checks the humerus SDF inside a real solve: convergence through
+// the changing active set and global balance of contact force and both support reactions.
+TEST(Contact, StripWrapsTheHumerusTrochlea) {
+  SweptBodySpec spec;
+  spec.centreline = [](double s) { return Vec3(0, -14.5, 60.0 * (1.0 - s)); };  // proximal → distal
+  spec.half_axes_mm = [](double) { return Eigen::Vector2d(5.0, 2.0); };
+  spec.reference_normal = Vec3::UnitX();
+  spec.n_cells = {2, 1, 8};
+  const Mesh mesh = swept_mesh(spec);
+  const std::vector<int> origin = mesh.face_nodes(GridFace::zeta_min), insertion = mesh.face_nodes(GridFace::zeta_max);
+  const HumerusBone humerus{HumerusParams{}};
+  const MuscleLaw law(MuscleParams::triceps(), 0.0);
+  NewtonOptions options;
+  options.atol_force_N = 1e-10;
+  options.max_step = 0.25;
+  StaticSolver solver(mesh, {{origin}, {insertion}}, law, options);
+  std::vector<BoundaryFace> lateral;
+  for (GridFace g : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})
+    for (const BoundaryFace& f : grid_boundary_faces(solver.mesh(), g)) lateral.push_back(f);
+  solver.set_contact({&humerus, 10.0, lateral});
+  ASSERT_LT(solver.contact_totals().n_active_points, 1);  // clear of the bone at the reference
+  const double swing = 60.0 * M_PI / 180.0;
+  const LoadFunction load = [&](double s) {
+    return Load{{identity_map(), rigid_motion(Vec3::UnitX(), s * swing, Vec3::Zero(), Vec3::Zero())}, law};
+  };
+  const PathReport rep = solver.solve_path(load, 0.0, 1.0);
+  ASSERT_TRUE(rep.converged) << rep.failure;
+  const ContactTotals c = solver.contact_totals();
+  std::printf("last step residuals: %s\n", ::testing::PrintToString(rep.last.residual_history).c_str());
+  const Vec3 reactions = solver.reaction_N(origin) + solver.reaction_N(insertion);
+  const double rel = (c.force_N + reactions).norm() / c.force_N.norm();
+  std::printf("strip over the trochlea: contact force (%.3e, %.4f, %.4f) N, |t| integral %.4f N, origin reaction "
+              "%.4f N, insertion reaction %.4f N, balance rel. %.1e, max penetration %.2e mm, %d active points; %d "
+              "steps, %d Newton iterations, %d cutbacks\n",
+              c.force_N[0], c.force_N[1], c.force_N[2], c.normal_integral_N, solver.reaction_N(origin).norm(),
+              solver.reaction_N(insertion).norm(), rel, c.max_penetration_mm, c.n_active_points, rep.n_steps,
+              rep.newton_iterations, rep.n_cutbacks);
+  EXPECT_LT(rel, 1e-8);
+  // The bone pushes the wrapped strip away from the hinge axis: posteriorly and down.
+  EXPECT_LT(c.force_N[1], 0.0);
+  EXPECT_LT(c.force_N[2], 0.0);
+  EXPECT_GT(c.n_active_points, 0);
+  EXPECT_LT(c.max_penetration_mm, 0.05);
+  EXPECT_LE(rep.newton_iterations, 10 * rep.n_steps);
+}
