@@ -104,6 +104,13 @@ std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, GridFace face) {
   return faces;
 }
 
+std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, const std::vector<GridFace>& faces) {
+  std::vector<BoundaryFace> all;
+  for (GridFace g : faces)
+    for (const BoundaryFace& f : grid_boundary_faces(mesh, g)) all.push_back(f);
+  return all;
+}
+
 FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, const FaceCoordinates& X,
                                const FaceCoordinates& x, FaceVector& R, FaceMatrix* K) {
   const FaceRule& rule = face_rule();

@@ -40,6 +40,7 @@ std::vector<BoundaryFace> boundary_faces(const Mesh& mesh);
 // The element faces making up one logical face of a structured mesh (e.g. a swept
 // muscle's lateral surface is xi_min, xi_max, eta_min, eta_max).
 std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, GridFace face);
+std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, const std::vector<GridFace>& faces);
 
 struct FaceContactResult {
   Vec3 force_N = Vec3::Zero();     // ∫ t dA: the bone's force on the body

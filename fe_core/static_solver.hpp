@@ -76,6 +76,9 @@ class StaticSolver {
   // whole boundary is prescribed, which leaves the pressure defined up to a constant).
   StaticSolver(Mesh mesh, std::vector<DirichletSet> constraints, const MuscleLaw& law, NewtonOptions options = {},
                const std::vector<int>& fixed_pressure_nodes = {});
+  // The assembler refers to this object's mesh and contact set: neither copied nor moved.
+  StaticSolver(const StaticSolver&) = delete;
+  StaticSolver& operator=(const StaticSolver&) = delete;
 
   // Follows the load path from s_begin (the current state must be the converged solution
   // at s_begin, e.g. the stress-free reference at s = 0) to s_end.

@@ -135,6 +135,9 @@ TEST(Contact, BoundaryFacesOfBoxAndSweptMeshes) {
   const Mesh swept = swept_mesh(spec);
   EXPECT_EQ(boundary_faces(swept).size(), 2u * (2 * 3 + 3 * 5 + 2 * 5));
   EXPECT_EQ(grid_boundary_faces(swept, GridFace::eta_max).size(), 2u * 5u);
+  const std::vector<BoundaryFace> lateral =
+      grid_boundary_faces(swept, {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max});
+  EXPECT_EQ(lateral.size(), 2u * (3 * 5 + 2 * 5));
 }
 
 TEST(Contact, FaceKernelMatchesFiniteDifferences) {
@@ -337,10 +340,9 @@ TEST(Contact, StripWrapsTheHumerusTrochlea) {
   options.atol_force_N = 1e-10;
   options.max_step = 0.25;
   StaticSolver solver(mesh, {{origin}, {insertion}}, law, options);
-  std::vector<BoundaryFace> lateral;
-  for (GridFace g : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})
-    for (const BoundaryFace& f : grid_boundary_faces(solver.mesh(), g)) lateral.push_back(f);
-  solver.set_contact({&humerus, 10.0, lateral});
+  solver.set_contact(
+      {&humerus, 10.0,
+       grid_boundary_faces(solver.mesh(), {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})});
   ASSERT_LT(solver.contact_totals().n_active_points, 1);  // clear of the bone at the reference
   const double swing = 60.0 * M_PI / 180.0;
   const LoadFunction load = [&](double s) {
