@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fe_core/assembly.hpp"
 #include "fe_core/bone.hpp"
 #include "fe_core/contact.hpp"
 #include "fe_core/errors.hpp"
@@ -220,6 +221,76 @@ TEST(Contact, ContactSetIsValidated) {
   EXPECT_FALSE(solver.contact_enabled());
   solver.set_contact({&plane, 1.0, boundary_faces(box)});
   EXPECT_TRUE(solver.contact_enabled());
+}
+
+// The assembled system with contact against central differences of the assembled
+// residual: the free–free tangent (the faces' entries scattered into their elements'
+// slots) and the predictor's coupling K_fc dU_c, on a block whose clamped bottom nodes
+// belong to faces pressed into a cylinder.
+TEST(Contact, AssembledTangentAndCouplingMatchFiniteDifferences) {
+  const Mesh mesh = box_mesh(Vec3(4, 4, 8), {1, 1, 2});
+  std::vector<bool> constrained(3 * mesh.n_nodes() + mesh.n_pressure_nodes, false);
+  for (int n : mesh.face_nodes(GridFace::zeta_min))
+    for (int d = 0; d < 3; ++d) constrained[3 * n + d] = true;
+  const DofMap dofs(mesh, constrained);
+  Assembler assembler(mesh, dofs);
+  const int nnz_without = assembler.n_nonzeros();
+  // Axis along y at x = 4 + 10 − 0.4, z = 2: the x_max side, clamped edge included, is
+  // pushed up to 0.4 mm into it.
+  const CylinderBone cylinder(Vec3(13.6, 0, 2), Vec3::UnitY(), 10.0);
+  const ContactSet contact{&cylinder, 30.0, boundary_faces(mesh)};
+  assembler.set_contact(&contact);
+  EXPECT_EQ(assembler.n_nonzeros(), nnz_without);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  Eigen::VectorXd U(dofs.n_dofs());
+  for (int i = 0; i < dofs.n_dofs(); ++i) U[i] = i < dofs.n_u_dofs() ? u(rng) : 0.2 * u(rng);
+  Eigen::VectorXd dU_c = Eigen::VectorXd::Zero(dofs.n_dofs());
+  for (int i = 0; i < dofs.n_u_dofs(); ++i)
+    if (dofs.free_index(i) < 0) dU_c[i] = u(rng);
+  const MuscleLaw law(MuscleParams::biceps(), 0.3);
+  Eigen::VectorXd R, coupling;
+  const AssemblyStatus status = assembler.assemble(law, U, R, true, &dU_c, &coupling);
+  ASSERT_TRUE(status.valid);
+  ASSERT_GT(status.contact.n_active_points, 4);
+  const Eigen::MatrixXd K = Eigen::MatrixXd(assembler.matrix());
+  // Free rows of the residual, and its central difference along a global direction.
+  const auto free_rows = [&](const Eigen::VectorXd& r) {
+    Eigen::VectorXd f(dofs.n_free());
+    for (int i = 0; i < dofs.n_dofs(); ++i)
+      if (dofs.free_index(i) >= 0) f[dofs.free_index(i)] = r[i];
+    return f;
+  };
+  const double h = 1e-6;
+  const auto derivative = [&](const Eigen::VectorXd& dir) {
+    Eigen::VectorXd Rp, Rm;
+    assembler.assemble(law, U + h * dir, Rp, false);
+    assembler.assemble(law, U - h * dir, Rm, false);
+    return Eigen::VectorXd(free_rows((Rp - Rm) / (2 * h)));
+  };
+  Eigen::MatrixXd K_fd(dofs.n_free(), dofs.n_free());
+  for (int i = 0; i < dofs.n_dofs(); ++i) {
+    const int f = dofs.free_index(i);
+    if (f < 0) continue;
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(dofs.n_dofs());
+    e[i] = 1.0;
+    K_fd.col(f) = derivative(e);
+  }
+  const double k_err = (K - K_fd).norm() / K.norm();
+  const double c_err = (coupling - derivative(dU_c)).norm() / coupling.norm();
+  // Without contact the same state gives a different tangent: the faces really entered.
+  assembler.set_contact(nullptr);
+  Eigen::VectorXd coupling_without;
+  assembler.assemble(law, U, R, true, &dU_c, &coupling_without);
+  const double k_contact_share = (K - Eigen::MatrixXd(assembler.matrix())).norm() / K.norm();
+  const double c_contact_share = (coupling - coupling_without).norm() / coupling.norm();
+  std::printf("assembled tangent with contact (%d active points): rel. error %.2e, coupling %.2e; contact share of "
+              "the tangent %.2e, of the coupling %.2e\n",
+              status.contact.n_active_points, k_err, c_err, k_contact_share, c_contact_share);
+  EXPECT_LT(k_err, 1e-6);
+  EXPECT_LT(c_err, 1e-6);
+  EXPECT_GT(k_contact_share, 1e-2);
+  EXPECT_GT(c_contact_share, 1e-2);
 }
 
 namespace {
