@@ -18,7 +18,7 @@ namespace {
 struct MuscleForceOptions {
   std::string muscle, model, vtu;
   double theta_deg = 0.0, alpha = 0.0;
-  bool json = false;
+  bool json = false, no_contact = false;
 };
 
 }  // namespace
@@ -32,11 +32,12 @@ void register_muscle_commands(CLI::App& app) {
   cmd->add_option("--alpha", opt->alpha, "activation, 0..1")->required();
   cmd->add_option("--model", opt->model, "model configuration (TOML)")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
+  cmd->add_flag("--no-contact", opt->no_contact, "switch muscle-bone contact off (paper Fig. 10 comparison)");
   cmd->add_option("--vtu", opt->vtu, "write the deformed mesh with tissue and fibre fields (ParaView .vtu)");
   cmd->callback([opt] {
     model::check_state_input(opt->theta_deg, opt->alpha);
     const model::LoadedModel loaded = model::load_model_config(opt->model);
-    model::MuscleModel m(loaded.config, opt->muscle);
+    model::MuscleModel m(loaded.config, opt->muscle, !opt->no_contact);
     const model::MuscleState s = m.solve(opt->theta_deg, opt->alpha);
     if (!s.converged)
       throw NotConverged(opt->muscle + " at theta " + std::to_string(opt->theta_deg) + ", alpha " +
@@ -49,6 +50,10 @@ void register_muscle_commands(CLI::App& app) {
                        {"force_N", s.force_N},
                        {"reaction_N", {s.reaction_N[0], s.reaction_N[1], s.reaction_N[2]}},
                        {"hinge_moment_Nmm", s.hinge_moment_Nmm},
+                       {"contact", m.solver().contact_enabled()},
+                       {"contact_force_N", s.contact_force_N},
+                       {"contact_normal_integral_N", s.contact_normal_integral_N},
+                       {"max_penetration_mm", s.max_penetration_mm},
                        {"mean_fibre_stretch", s.mean_fibre_stretch_muscle},
                        {"mean_fibre_stretch_all_points", s.mean_fibre_stretch_all},
                        {"newton_iterations", s.newton_iterations},
@@ -59,8 +64,9 @@ void register_muscle_commands(CLI::App& app) {
                        {"wall_s", s.wall_s}};
       std::printf("%s\n", j.dump(2).c_str());
     } else {
-      std::printf("%s at theta = %.3f deg, alpha = %.4f: force %.3f N, hinge moment %.1f N*mm\n", opt->muscle.c_str(),
-                  s.theta_deg, s.alpha, s.force_N, s.hinge_moment_Nmm);
+      std::printf("%s at theta = %.3f deg, alpha = %.4f: force %.3f N, hinge moment %.1f N*mm, contact force %.3f N%s\n",
+                  opt->muscle.c_str(), s.theta_deg, s.alpha, s.force_N, s.hinge_moment_Nmm, s.contact_force_N,
+                  m.solver().contact_enabled() ? "" : " (contact off)");
       std::printf("  mean fibre stretch %.4f (muscle tissue), %.4f (all points); %d load steps, %d Newton iterations, %.2f s\n",
                   s.mean_fibre_stretch_muscle, s.mean_fibre_stretch_all, s.load_steps, s.newton_iterations, s.wall_s);
     }

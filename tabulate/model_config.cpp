@@ -244,15 +244,22 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
   }
   {
     Section s(table("humerus"), "humerus", source, canon);
-    HumerusConfig& h = c.humerus;
+    fe::HumerusParams& h = c.humerus;
     h.shaft_radius_mm = s.number("shaft_radius_mm", 1.0, 50.0);
-    h.shaft_bottom_mm = s.number("shaft_bottom_mm", -50.0, 200.0);
-    h.shaft_top_mm = s.number("shaft_top_mm", 50.0, 500.0);
-    h.condyle_radius_mm = s.number("condyle_radius_mm", 1.0, 50.0);
-    h.condyle_half_length_mm = s.number("condyle_half_length_mm", 1.0, 100.0);
+    h.shaft_bottom_z_mm = s.number("shaft_bottom_z_mm", -50.0, 200.0);
+    h.shaft_top_z_mm = s.number("shaft_top_z_mm", 50.0, 500.0);
+    h.articular_radius_mm = s.number("articular_radius_mm", 1.0, 50.0);
+    h.articular_half_length_mm = s.number("articular_half_length_mm", 1.0, 100.0);
+    h.epicondyles = s.boolean("epicondyles");
+    h.epicondyle_half_width_mm = s.number("epicondyle_half_width_mm", 1.0, 100.0);
+    h.epicondyle_radius_mm = s.number("epicondyle_radius_mm", 0.5, 50.0);
     h.blend_mm = s.number("blend_mm", 0.1, 50.0);
     s.finish();
-    if (h.shaft_top_mm <= h.shaft_bottom_mm) s.fail("shaft_top_mm", "must lie above shaft_bottom_mm");
+    try {
+      h.validate();
+    } catch (const InputError& e) {
+      throw InputError(source + ": [humerus] " + e.what());
+    }
   }
   {
     Section s(table("contact"), "contact", source, canon);

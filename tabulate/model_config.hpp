@@ -7,6 +7,7 @@
 #include <array>
 #include <string>
 
+#include "fe_core/bone.hpp"
 #include "fe_core/material.hpp"
 #include "fe_core/static_solver.hpp"
 
@@ -34,12 +35,6 @@ struct MuscleConfig {
   MuscleGeometry geometry;
 };
 
-struct HumerusConfig {
-  double shaft_radius_mm, shaft_bottom_mm, shaft_top_mm;
-  double condyle_radius_mm, condyle_half_length_mm;  // trochlea/capitulum cylinder about e_x
-  double blend_mm;                                   // smoothing radius of the union
-};
-
 struct ContactConfig {
   bool enabled;
   double penalty_N_per_mm3;
@@ -58,7 +53,7 @@ struct ModelConfig {
   double reference_angle_deg;  // θ₀, the meshed posture (MODEL.md §1)
   double forearm_length_mm;    // L_F
   LeverArmSource lever_arm_source;
-  HumerusConfig humerus;
+  fe::HumerusParams humerus;  // the rigid bone the muscles touch (MODEL.md §5–6)
   ContactConfig contact;
   SolverConfig solver;
   MuscleConfig biceps, triceps;

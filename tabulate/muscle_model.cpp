@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fe_core/errors.hpp"
+#include "fe_core/contact.hpp"
 #include "fe_core/mixed_element.hpp"
 
 namespace elbow::model {
@@ -19,7 +20,7 @@ void check_state_input(double theta_deg, double alpha) {
     throw InputError("alpha must be in [0, 1], got " + std::to_string(alpha));
 }
 
-MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle)
+MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, bool contact)
     : config_(config),
       name_(muscle),
       muscle_(config.muscle(muscle)),
@@ -29,6 +30,14 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle)
   fe::MuscleParams relaxed = muscle_.material;
   relaxed.lambda_pre_M = 1.0;
   solver_ = std::make_unique<fe::StaticSolver>(mesh_.mesh, sets, fe::MuscleLaw(relaxed, 0.0), config.solver.newton);
+  if (contact && config.contact.enabled) {
+    humerus_ = std::make_unique<fe::HumerusBone>(config.humerus);
+    // MODEL.md §5: only the lateral surface can touch the bone; the end faces are attached.
+    const std::vector<fe::GridFace> lateral{fe::GridFace::xi_min, fe::GridFace::xi_max, fe::GridFace::eta_min,
+                                            fe::GridFace::eta_max};
+    solver_->set_contact(
+        fe::ContactSet{humerus_.get(), config.contact.penalty_N_per_mm3, fe::grid_boundary_faces(mesh_.mesh, lateral)});
+  }
 }
 
 fe::Load MuscleModel::load_at(double theta_deg, double alpha, double prestretch_share) const {
@@ -90,6 +99,13 @@ MuscleState MuscleModel::measure(MuscleState st) const {
     moment += s.node_position(n).cross(f).dot(Vec3::UnitX());  // about the hinge axis
   }
   st.reaction_N = force;
+  if (s.contact_enabled()) {
+    const fe::ContactTotals c = s.contact_totals();
+    st.contact_resultant_N = c.force_N;
+    st.contact_force_N = c.force_N.norm();
+    st.contact_normal_integral_N = c.normal_integral_N;
+    st.max_penetration_mm = c.max_penetration_mm;
+  }
   st.force_N = force.norm();
   st.hinge_moment_Nmm = moment;
   const fe::Mesh& mesh = mesh_.mesh;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fe_core/bone.hpp"
 #include "fe_core/static_solver.hpp"
 #include "tabulate/model_config.hpp"
 #include "tabulate/muscle_mesh.hpp"
@@ -21,9 +22,11 @@ struct MuscleState {
   Vec3 reaction_N = Vec3::Zero();  // force the muscle exerts on the forearm (−Σ insertion reactions)
   double force_N = 0.0;            // its norm: the paper's muscle force
   double hinge_moment_Nmm = 0.0;   // moment of that force system about +e_x (positive = flexion)
-  // MODEL.md §5 contact outputs; zero until the FE core has muscle–humerus contact.
+  // MODEL.md §5 contact outputs (zero when contact is off).
   double contact_force_N = 0.0;            // norm of the resultant contact force
   double contact_normal_integral_N = 0.0;  // ∫ |t| over the muscle surface
+  Vec3 contact_resultant_N = Vec3::Zero();  // the humerus' force on the muscle
+  double max_penetration_mm = 0.0;
   double mean_fibre_stretch_all = 0.0;     // volume-weighted over every Gauss point
   double mean_fibre_stretch_muscle = 0.0;  // over muscle tissue only (γ^M = 1, γ^ST = 0)
   std::vector<float> fibre_stretch;        // [n_elements × 27]
@@ -34,7 +37,9 @@ struct MuscleState {
 
 class MuscleModel {
  public:
-  MuscleModel(const ModelConfig& config, const std::string& muscle);
+  // contact: muscle–humerus contact on the muscle's lateral surface, if the configuration
+  // enables it (false gives the comparison of the paper's Fig. 10).
+  MuscleModel(const ModelConfig& config, const std::string& muscle, bool contact = true);
 
   // Continues from the current state to (θ, α); on failure the model stays at the last
   // converged state and the returned state says converged = false.
@@ -54,6 +59,7 @@ class MuscleModel {
   std::string name_;
   const MuscleConfig& muscle_;
   MuscleMesh mesh_;
+  std::unique_ptr<fe::HumerusBone> humerus_;  // outlives solver_, which points at it
   std::unique_ptr<fe::StaticSolver> solver_;
   double theta_deg_, alpha_ = 0.0, prestretch_share_ = 0.0;
 };
