@@ -55,3 +55,32 @@ TEST(MuscleModel, RejectsStatesOutsideTheRange) {
   EXPECT_THROW(m.solve(std::nan(""), 0.5), elbow::InputError);
   EXPECT_THROW(MuscleModel(config, "deltoid"), elbow::InputError);
 }
+
+// MODEL.md §6/§8: the triceps wraps the distal humerus in flexion; the biceps is clear of
+// the bone at 90°. Contact off gives no contact force and a different muscle force.
+TEST(MuscleModel, TricepsWrapsTheHumerusInFlexionBicepsIsFreeAtNinety) {
+  const ModelConfig config = coarse_model();
+  MuscleModel triceps(config, "triceps");
+  const MuscleState t = triceps.solve(150.0, 1.0);
+  ASSERT_TRUE(t.converged) << t.failure;
+  EXPECT_GT(t.contact_force_N, 0.1 * t.force_N);
+  EXPECT_GE(t.contact_normal_integral_N, t.contact_force_N * (1.0 - 1e-12));  // |∫t| ≤ ∫|t|
+  EXPECT_LT(t.max_penetration_mm, 1.0);
+  // Global balance of the free muscle: origin + insertion reactions + contact = 0, so the
+  // contact resultant closes the two support forces (checked through the solver).
+  const elbow::fe::StaticSolver& s = triceps.solver();
+  const Vec3 balance = s.reaction_N(triceps.mesh().origin_nodes) + s.reaction_N(triceps.mesh().insertion_nodes) +
+                       s.contact_force_N();
+  EXPECT_LT(balance.norm(), 1e-6 * t.force_N);
+
+  MuscleModel free_triceps(config, "triceps", false);
+  const MuscleState tf = free_triceps.solve(150.0, 1.0);
+  ASSERT_TRUE(tf.converged) << tf.failure;
+  EXPECT_EQ(tf.contact_force_N, 0.0);
+  EXPECT_GT(std::abs(tf.force_N - t.force_N), 1e-3 * t.force_N);
+
+  MuscleModel biceps(config, "biceps");
+  const MuscleState b = biceps.solve(90.0, 1.0);
+  ASSERT_TRUE(b.converged) << b.failure;
+  EXPECT_LT(b.contact_force_N, 1e-3 * b.force_N);
+}
