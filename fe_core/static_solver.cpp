@@ -185,11 +185,20 @@ PathReport StaticSolver::solve_path(const LoadFunction& load, double s_begin, do
   rep.s_reached = s_begin;
   const double range = s_end - s_begin;
   if (range == 0.0) {
+    const Eigen::VectorXd U_old = U_;
+    const MuscleLaw law_old = law_;
+    const int factorizations_before = lu_.n_factorizations();
     apply_load(load(s_end));
     rep.last = newton();
+    rep.n_factorizations = lu_.n_factorizations() - factorizations_before;
     rep.converged = rep.last.converged;
     rep.newton_iterations = rep.last.iterations;
     rep.failure = rep.last.failure;
+    if (!rep.converged) {  // hand back the state we started from, never the failed iterate
+      U_ = U_old;
+      law_ = law_old;
+      assembler_->assemble(law_, U_, R_, false);
+    }
     return rep;
   }
   const int factorizations_before = lu_.n_factorizations();

@@ -79,7 +79,8 @@ class StaticSolver {
   // Follows the load path from s_begin (the current state must be the converged solution
   // at s_begin, e.g. the stress-free reference at s = 0) to s_end.
   PathReport solve_path(const LoadFunction& load, double s_begin, double s_end);
-  // One Newton solve at fixed load (prescribed values already applied).
+  // One Newton solve at fixed load (prescribed values already applied). On failure the
+  // state is the last iterate; solve_path is what restores the last converged state.
   NewtonReport newton();
 
   // Applies a load: sets prescribed DoFs and the law without solving.

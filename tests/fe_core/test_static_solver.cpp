@@ -9,15 +9,12 @@
 #include "fe_core/mesh.hpp"
 #include "fe_core/mixed_element.hpp"
 #include "fe_core/static_solver.hpp"
+#include "fe_fixtures.hpp"
 
 using namespace elbow::fe;
+using namespace elbow::fe::fixtures;
 
 namespace {
-
-void set_uniform_fibres(Mesh& mesh, const Vec3& a0) {
-  for (auto& t : mesh.tissue)
-    for (auto& f : t.fibre) f = a0.normalized();
-}
 
 // Closed form of the uniaxial, laterally free, incompressible Cauchy stress along the
 // fibre (MODEL.md §3 with λ_pre = 1): Mooney–Rivlin + Markert + α S_max f(λ).
@@ -53,18 +50,8 @@ TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
       const double alpha = 0.7;
       Mesh mesh = box_mesh(size, {1, 1, 2});
       const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
-      std::vector<DirichletSet> sets{{mesh.face_nodes(GridFace::xi_min), {true, false, false}},
-                                     {mesh.face_nodes(GridFace::eta_min), {false, true, false}},
-                                     {mesh.face_nodes(GridFace::zeta_min), {false, false, true}},
-                                     {top, {false, false, true}}};
-      StaticSolver solver(std::move(mesh), sets, MuscleLaw(params, 0.0));
-      const LoadFunction load = [&](double s) {
-        const double l = 1.0 + s * (lambda - 1.0);
-        return Load{{identity_map(), identity_map(), identity_map(),
-                     [l](const Vec3& X) { return Vec3(X[0], X[1], l * X[2]); }},
-                    MuscleLaw(params, s * alpha)};
-      };
-      const PathReport rep = solver.solve_path(load, 0.0, 1.0);
+      StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+      const PathReport rep = solver.solve_path(roller_stretch_load(params, lambda, alpha), 0.0, 1.0);
       ASSERT_TRUE(rep.converged) << rep.failure;
       const double area_current = size[0] * size[1] / lambda;
       const double expected = uniaxial_sigma_closed_form(params, alpha, lambda) * area_current;
@@ -79,12 +66,7 @@ TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
 // exactly and every reaction vanishes (passive, no pre-stretch: the rest state is stress-free).
 TEST(StaticSolver, RigidBodyMotionGivesZeroStress) {
   Mesh mesh = box_mesh(Vec3(6, 6, 6), {2, 2, 2});
-  std::vector<int> boundary;
-  for (GridFace f : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max, GridFace::zeta_min,
-                     GridFace::zeta_max})
-    for (int n : mesh.face_nodes(f)) boundary.push_back(n);
-  std::sort(boundary.begin(), boundary.end());
-  boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+  const std::vector<int> boundary = boundary_nodes(mesh);
   const MuscleLaw law(MuscleParams::triceps(), 0.0);
   StaticSolver solver(mesh, {{boundary}}, law, {}, {0});
   const Vec3 axis(1, 2, 3), pivot(1, -2, 0.5), shift(3, -1, 2);
@@ -107,15 +89,9 @@ TEST(StaticSolver, PatchTestOnDistortedMesh) {
   Mesh mesh = box_mesh(Vec3(6, 6, 6), {3, 3, 3});
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-0.25, 0.25);  // element size 2 mm, nodes 1 mm apart
-  std::vector<bool> on_boundary(mesh.n_nodes(), false);
-  for (GridFace f : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max, GridFace::zeta_min,
-                     GridFace::zeta_max})
-    for (int n : mesh.face_nodes(f)) on_boundary[n] = true;
-  std::vector<int> boundary;
-  for (int n = 0; n < mesh.n_nodes(); ++n) {
-    if (on_boundary[n]) boundary.push_back(n);
-    else mesh.X[n] += Vec3(u(rng), u(rng), u(rng));
-  }
+  const std::vector<int> boundary = boundary_nodes(mesh);
+  for (int n = 0; n < mesh.n_nodes(); ++n)
+    if (!std::binary_search(boundary.begin(), boundary.end(), n)) mesh.X[n] += Vec3(u(rng), u(rng), u(rng));
   set_uniform_fibres(mesh, Vec3(1, 1, 2));
   MuscleParams params = MuscleParams::biceps();
   params.lambda_pre_M = 1.05;
@@ -162,19 +138,10 @@ ShearResult solve_sheared_block(int refinement) {
   set_uniform_fibres(mesh, Vec3(std::sin(M_PI / 6), 0, std::cos(M_PI / 6)));
   const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
   const int corner = mesh.node(2 * refinement, 2 * refinement, 4 * refinement);
-  const std::vector<DirichletSet> sets{{mesh.face_nodes(GridFace::xi_min), {true, false, false}},
-                                       {mesh.face_nodes(GridFace::eta_min), {false, true, false}},
-                                       {mesh.face_nodes(GridFace::zeta_min), {false, false, true}},
-                                       {top, {false, false, true}}};
   const MuscleParams params = MuscleParams::biceps();
-  StaticSolver solver(std::move(mesh), sets, MuscleLaw(params, 0.0));
-  const LoadFunction load = [&](double s) {
-    return Load{{identity_map(), identity_map(), identity_map(),
-                 [s](const Vec3& X) { return Vec3(X[0], X[1], X[2] * (1.0 + 0.25 * s)); }},
-                MuscleLaw(params, 0.5 * s)};
-  };
+  StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
   ShearResult r;
-  r.report = solver.solve_path(load, 0.0, 1.0);
+  r.report = solver.solve_path(roller_stretch_load(params, 1.25, 0.5), 0.0, 1.0);
   r.top_reaction_N = solver.reaction_N(top);
   r.corner_position_mm = solver.node_position(corner);
   return r;
@@ -186,14 +153,17 @@ TEST(StaticSolver, NewtonConvergesQuadratically) {
   const ShearResult r = solve_sheared_block(2);
   ASSERT_TRUE(r.report.converged) << r.report.failure;
   const std::vector<double>& h = r.report.last.residual_history;
-  ASSERT_GE(h.size(), 3u);
-  // Observed order log(r_{k+1}/r_k) / log(r_k/r_{k−1}) over the iterates above round-off.
-  double best_order = 0.0;
+  // Observed order q_k = log(r_{k+1}/r_k) / log(r_k/r_{k−1}) in the terminal phase (r_k below
+  // 1 % of the first residual, r_{k+1} above round-off): every such pair must be quadratic,
+  // and there must be at least two, so one lucky drop cannot pass for quadratic convergence.
+  int n_pairs = 0;
   for (std::size_t k = 1; k + 1 < h.size(); ++k) {
-    if (h[k + 1] < 1e-9 * h[0] || h[k] >= h[k - 1]) continue;
-    best_order = std::max(best_order, std::log(h[k + 1] / h[k]) / std::log(h[k] / h[k - 1]));
+    if (h[k] >= 1e-2 * h[0] || h[k + 1] < 1e-12 * h[0]) continue;
+    const double order = std::log(h[k + 1] / h[k]) / std::log(h[k] / h[k - 1]);
+    EXPECT_GT(order, 1.8) << "k = " << k << ", residuals: " << ::testing::PrintToString(h);
+    ++n_pairs;
   }
-  EXPECT_GT(best_order, 1.8) << "residuals: " << ::testing::PrintToString(h);
+  EXPECT_GE(n_pairs, 2) << "residuals: " << ::testing::PrintToString(h);
   // And the final residual is far below the first.
   EXPECT_LT(h.back(), 1e-9 * h.front());
 }
@@ -218,4 +188,40 @@ TEST(StaticSolver, NonHomogeneousShearConvergesUnderMeshRefinement) {
   const Vec3 shift = r4.corner_position_mm - corner_ref;
   EXPECT_GT(std::abs(shift[0] - shift[1]), 20 * c24);
   EXPECT_GT(f4, 1.0);
+}
+
+// A path that cannot converge (no Newton iterations allowed) is reported as failed and
+// leaves the last converged state, with its residual, in the solver: for a load path and
+// for a single solve at fixed load.
+TEST(StaticSolver, FailedPathKeepsLastConvergedState) {
+  Mesh mesh = box_mesh(Vec3(5, 4, 10), {1, 1, 2});
+  const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
+  const MuscleParams params = MuscleParams::biceps();
+  StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+  const LoadFunction load = roller_stretch_load(params, 1.6, 1.0);  // s = 1/3: stretch 1.2
+  ASSERT_TRUE(solver.solve_path(load, 0.0, 1.0 / 3.0).converged);
+  const Eigen::VectorXd U_converged = solver.state();
+  const Vec3 reaction_converged = solver.reaction_N(top);
+  const double alpha_converged = solver.law().alpha();
+  ASSERT_GT(reaction_converged[2], 1.0);
+
+  solver.options().max_iterations = 0;
+  solver.options().max_cutbacks = 2;
+  const PathReport path = solver.solve_path(load, 1.0 / 3.0, 1.0);
+  EXPECT_FALSE(path.converged);
+  EXPECT_FALSE(path.last.converged);
+  EXPECT_FALSE(path.failure.empty());
+  EXPECT_EQ(path.n_steps, 0);
+  EXPECT_EQ(path.n_cutbacks, 3);
+  EXPECT_EQ(path.s_reached, 1.0 / 3.0);
+  EXPECT_EQ((solver.state() - U_converged).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(solver.law().alpha(), alpha_converged);
+  EXPECT_NEAR((solver.reaction_N(top) - reaction_converged).norm(), 0.0, 1e-12 * reaction_converged.norm());
+
+  const PathReport fixed = solver.solve_path(load, 1.0, 1.0);
+  EXPECT_FALSE(fixed.converged);
+  EXPECT_FALSE(fixed.last.converged);
+  EXPECT_EQ((solver.state() - U_converged).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(solver.law().alpha(), alpha_converged);
+  EXPECT_NEAR((solver.reaction_N(top) - reaction_converged).norm(), 0.0, 1e-12 * reaction_converged.norm());
 }
