@@ -43,38 +43,50 @@ LoadFunction stretch_load(double stretch, double alpha) {
   };
 }
 
-void BM_Assembly(benchmark::State& state) {
+// The body at 5 % stretch, α = 1, with its own assembler: the state the kernels are timed at.
+struct StretchedBody {
   Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
+  StaticSolver solver{b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0)};
+  Assembler assembler{solver.mesh(), solver.dofs()};
   Eigen::VectorXd R;
+  StretchedBody() { solver.apply_load(stretch_load(1.05, 1.0)(1.0)); }
+  void assemble(bool want_K) { assembler.assemble(solver.law(), solver.state(), R, want_K); }
+};
+
+void BM_Assembly(benchmark::State& state) {
+  StretchedBody body;
   for (auto _ : state) {
-    assembler.assemble(solver.law(), solver.state(), R, true);
-    benchmark::DoNotOptimize(R.data());
+    body.assemble(true);
+    benchmark::DoNotOptimize(body.R.data());
   }
-  state.counters["dofs"] = solver.dofs().n_free();
-  state.counters["nonzeros"] = assembler.n_nonzeros();
-  state.counters["elements"] = solver.mesh().n_elements();
+  state.counters["dofs"] = body.solver.dofs().n_free();
+  state.counters["nonzeros"] = body.assembler.n_nonzeros();
+  state.counters["elements"] = body.solver.mesh().n_elements();
 }
 BENCHMARK(BM_Assembly)->Unit(benchmark::kMillisecond);
 
-void BM_FactorizeAndSolve(benchmark::State& state) {
-  Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
-  Eigen::VectorXd R;
-  assembler.assemble(solver.law(), solver.state(), R, true);
-  SparseLuSolver lu;
-  lu.analyze(assembler.matrix());
-  const Eigen::VectorXd rhs = Eigen::VectorXd::Ones(solver.dofs().n_free());
+// Residual only: what each line-search trial costs.
+void BM_ResidualAssembly(benchmark::State& state) {
+  StretchedBody body;
   for (auto _ : state) {
-    lu.factorize(assembler.matrix());
+    body.assemble(false);
+    benchmark::DoNotOptimize(body.R.data());
+  }
+}
+BENCHMARK(BM_ResidualAssembly)->Unit(benchmark::kMillisecond);
+
+void BM_FactorizeAndSolve(benchmark::State& state) {
+  StretchedBody body;
+  body.assemble(true);
+  SparseLuSolver lu;
+  lu.analyze(body.assembler.matrix());
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Ones(body.solver.dofs().n_free());
+  for (auto _ : state) {
+    lu.factorize(body.assembler.matrix());
     Eigen::VectorXd x = lu.solve(rhs);
     benchmark::DoNotOptimize(x.data());
   }
-  state.counters["dofs"] = solver.dofs().n_free();
+  state.counters["dofs"] = body.solver.dofs().n_free();
 }
 BENCHMARK(BM_FactorizeAndSolve)->Unit(benchmark::kMillisecond);
 
