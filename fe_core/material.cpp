@@ -237,7 +237,7 @@ bool admissible_point(const TissuePoint& pt) {
 
 }  // namespace
 
-MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C) const {
+MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, EvaluationRequest request) const {
   if (!admissible_point(point)) {
     std::ostringstream os;
     os.precision(17);
@@ -288,15 +288,17 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C) co
   const Mat3 dI3 = I3 * Ci;      // ∂I3/∂C (Holzapfel ch. 2)
   r.S_iso = 2.0 * (psi1 * Id + psi2 * dI2 + psi3 * dI3);
 
-  const Vec6 vI = voigt(Id), v2 = voigt(dI2), v3 = voigt(dI3), vCi = voigt(Ci);
-  Mat6 D_iso = 4.0 * (psi13 * (vI * v3.transpose() + v3 * vI.transpose()) +
-                      psi23 * (v2 * v3.transpose() + v3 * v2.transpose()) +
-                      psi33 * (v3 * v3.transpose()));
-  // ∂²I2/∂C∂C = I⊗I - 𝕀 and ∂²I3/∂C∂C = I3 (C⁻¹⊗C⁻¹ - C⁻¹⊙C⁻¹) (Holzapfel ch. 6).
-  D_iso += 4.0 * psi2 * (vI * vI.transpose());
-  D_iso.diagonal() -= 4.0 * psi2 * (Vec6() << 1.0, 1.0, 1.0, 0.5, 0.5, 0.5).finished();
-  D_iso += 4.0 * psi3 * I3 * (vCi * vCi.transpose());
-  add_odot(D_iso, -4.0 * psi3 * I3, Ci);
+  Mat6 D_iso = Mat6::Zero();
+  if (request.tangent) {
+    const Vec6 vI = voigt(Id), v2 = voigt(dI2), v3 = voigt(dI3), vCi = voigt(Ci);
+    D_iso = 4.0 * (psi13 * (vI * v3.transpose() + v3 * vI.transpose()) +
+                   psi23 * (v2 * v3.transpose() + v3 * v2.transpose()) + psi33 * (v3 * v3.transpose()));
+    // ∂²I2/∂C∂C = I⊗I - 𝕀 and ∂²I3/∂C∂C = I3 (C⁻¹⊗C⁻¹ - C⁻¹⊙C⁻¹) (Holzapfel ch. 6).
+    D_iso += 4.0 * psi2 * (vI * vI.transpose());
+    D_iso.diagonal() -= 4.0 * psi2 * (Vec6() << 1.0, 1.0, 1.0, 0.5, 0.5, 0.5).finished();
+    D_iso += 4.0 * psi3 * I3 * (vCi * vCi.transpose());
+    add_odot(D_iso, -4.0 * psi3 * I3, Ci);
+  }
 
   r.psi_MPa = c1 * (I1 * i3_13 - 3.0) + c2 * (I2 * i3_23 - 3.0);  // MODEL.md §3
 
@@ -314,7 +316,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C) co
   const double w_act = w_pas * alpha_ * gM;              // paper eq. 13
   Mat6 D_fib = Mat6::Zero();
   if (w_pas != 0.0) {
-    const Fibre3 g = passive_fibre(c3, c4, lambda, true);
+    const Fibre3 g = passive_fibre(c3, c4, lambda, request.energy);
     r.S_passive = (w_pas * lp2 * g.dg / lambda) * M;
     D_fib += (w_pas * lp2 * lp2 * (g.d2g / (lambda * lambda) - g.dg / (lambda * lambda * lambda))) *
              (vM * vM.transpose());
@@ -328,11 +330,14 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C) co
     r.S_active = (w_act * lp2 * dg / lambda) * M;
     D_fib += (w_act * lp2 * lp2 * (d2g / (lambda * lambda) - dg / (lambda * lambda * lambda))) *
              (vM * vM.transpose());
-    r.psi_MPa += w_act * p.S_max_MPa * (log_integral_fl(p, lambda) - G_at_one_);
+    if (request.energy) r.psi_MPa += w_act * p.S_max_MPa * (log_integral_fl(p, lambda) - G_at_one_);
   }
 
   r.S = r.S_iso + r.S_passive + r.S_active;
   r.D = D_iso + D_fib;
+  // Outputs not asked for are NaN rather than zero, so a caller cannot use them by mistake.
+  if (!request.energy) r.psi_MPa = std::nan("");
+  if (!request.tangent) r.D.setConstant(std::nan(""));
   return r;
 }
 

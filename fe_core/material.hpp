@@ -52,6 +52,13 @@ struct MaterialResponse {
   double fibre_stretch = 1.0;  // λ = λ_pre(γM) sqrt(I4)
 };
 
+// What evaluate() computes. The element needs neither the energy (its active part is a
+// numerical integral of the force–length curve) nor, in residual-only passes, the tangent.
+struct EvaluationRequest {
+  bool energy = true;   // false: psi_MPa is NaN
+  bool tangent = true;  // false: D is NaN
+};
+
 class MuscleLaw {
  public:
   // Validates params and alpha (alpha in [0,1], finite); throws elbow::InputError.
@@ -60,7 +67,7 @@ class MuscleLaw {
   // C: right Cauchy–Green tensor (symmetric, det > 0). Also valid for J != 1.
   // det C <= 0 or non-finite: every output is NaN (no throw, so Newton can cut the step).
   // gamma_M outside [0,1], gamma_ST not 0/1 or |a0| != 1 (1e-8): throws elbow::InputError.
-  MaterialResponse evaluate(const TissuePoint& point, const Mat3& C) const;
+  MaterialResponse evaluate(const TissuePoint& point, const Mat3& C, EvaluationRequest request = {}) const;
 
   // Fibre stretch λ_pre(γM) sqrt(a0·C a0) without the full evaluation.
   double fibre_stretch(const TissuePoint& point, const Mat3& C) const;

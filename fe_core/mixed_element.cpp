@@ -63,7 +63,8 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
     const Mat3 C = F.transpose() * F;
     const Mat3 Ci = C.inverse();
     const double p_g = rule.Np[g].dot(p);
-    const MaterialResponse m = law.evaluate(tissue_point(tissue, g), C);
+    // The element needs no energy, and the tangent only when K is wanted.
+    const MaterialResponse m = law.evaluate(tissue_point(tissue, g), C, {false, K != nullptr});
     const Mat3 S = m.S - p_g * J * Ci;  // S_total = S_material − p J C⁻¹ (paper eq. 3)
 
     strain_displacement(F, G, B);

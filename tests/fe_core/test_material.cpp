@@ -242,6 +242,28 @@ TEST(MaterialLaw, TangentIsSymmetric) {
   }
 }
 
+// Skipping the energy or the tangent leaves every other output bit-identical and marks the
+// skipped one NaN, so the element's cheaper evaluation is the same law.
+TEST(MaterialLaw, PartialEvaluationMatchesFullEvaluation) {
+  for (const Case& c : make_cases()) {
+    const MuscleLaw law(c.params, c.alpha);
+    const MaterialResponse full = law.evaluate(c.point, c.C);
+    for (const EvaluationRequest request : {EvaluationRequest{false, true}, EvaluationRequest{true, false},
+                                            EvaluationRequest{false, false}}) {
+      const MaterialResponse part = law.evaluate(c.point, c.C, request);
+      EXPECT_EQ((part.S - full.S).cwiseAbs().maxCoeff(), 0.0) << c.label;
+      EXPECT_EQ((part.S_iso - full.S_iso).cwiseAbs().maxCoeff(), 0.0) << c.label;
+      EXPECT_EQ((part.S_passive - full.S_passive).cwiseAbs().maxCoeff(), 0.0) << c.label;
+      EXPECT_EQ((part.S_active - full.S_active).cwiseAbs().maxCoeff(), 0.0) << c.label;
+      EXPECT_EQ(part.fibre_stretch, full.fibre_stretch) << c.label;
+      if (request.energy) EXPECT_EQ(part.psi_MPa, full.psi_MPa) << c.label;
+      else EXPECT_TRUE(std::isnan(part.psi_MPa)) << c.label;
+      if (request.tangent) EXPECT_EQ((part.D - full.D).cwiseAbs().maxCoeff(), 0.0) << c.label;
+      else EXPECT_TRUE(part.D.array().isNaN().all()) << c.label;
+    }
+  }
+}
+
 TEST(MaterialLaw, IsotropicPartIsStressFreeAtReference) {
   for (const Tissue& t : kTissues) {
     TissuePoint pt;
