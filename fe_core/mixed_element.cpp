@@ -76,18 +76,24 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
 
     if (!K) continue;
     const Mat6 D = m.D + pressure_tangent(Ci, p_g * J);
-    const Mat6x81 DB = D * B;
-    K->topLeftCorner<n_element_u_dofs, n_element_u_dofs>().noalias() += dV * (B.transpose() * DB);
+    const Mat6x81 DB = (dV * D) * B;
+    // K_uu is symmetric (hyperelastic): accumulate its upper triangle only, mirrored below.
+    K->topLeftCorner<n_element_u_dofs, n_element_u_dofs>().triangularView<Eigen::Upper>() += B.transpose() * DB;
     // Geometric stiffness: (∇₀N_a · S ∇₀N_b) δ_ik.
-    const Eigen::Matrix<double, 27, 27> Kgeo = dV * (G * S * G.transpose());
-    for (int a = 0; a < n_hex27_nodes; ++a)
-      for (int b = 0; b < n_hex27_nodes; ++b)
-        for (int k = 0; k < 3; ++k) (*K)(3 * a + k, 3 * b + k) += Kgeo(a, b);
+    const Mat27x3 GS = dV * (G * S);
+    for (int b = 0; b < n_hex27_nodes; ++b)
+      for (int a = 0; a <= b; ++a) {
+        const double kg = GS.row(a).dot(G.row(b));
+        for (int k = 0; k < 3; ++k) (*K)(3 * a + k, 3 * b + k) += kg;
+      }
     // ∂R_u/∂p = −∫ J Bᵀ C⁻¹ N_p dV, and R_p's linearisation is its transpose (δJ = J C⁻¹ : δE).
     const Eigen::Matrix<double, n_element_u_dofs, n_hex8_nodes> Kup = (-J * dV) * BtCi * rule.Np[g].transpose();
     K->topRightCorner<n_element_u_dofs, n_hex8_nodes>() += Kup;
     K->bottomLeftCorner<n_hex8_nodes, n_element_u_dofs>() += Kup.transpose();
   }
+  if (K)
+    for (int j = 0; j < n_element_u_dofs; ++j)
+      for (int i = j + 1; i < n_element_u_dofs; ++i) (*K)(i, j) = (*K)(j, i);
   return kin;
 }
 
