@@ -1,6 +1,7 @@
 #include "fe_core/static_solver.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -85,6 +86,7 @@ NewtonReport StaticSolver::newton() {
   const int n_free = dofs_->n_free();
   Eigen::VectorXd rhs(n_free), R_trial, U_trial;
   AssemblyStatus status = assembler_->assemble(law_, U_, R_, true);
+  double last_full_step_mm = std::numeric_limits<double>::infinity();  // ‖Δu‖_∞ of the last undamped step
   for (int it = 0;; ++it) {
     if (!status.valid) {
       std::ostringstream msg;
@@ -110,6 +112,13 @@ NewtonReport StaticSolver::newton() {
       if (dofs_->free_index(i) < 0) reaction2 += R_[i] * R_[i];
     const double tol_force = options_.atol_force_N + options_.rtol_force * std::max(std::sqrt(reaction2), 1.0);
     const double tol_volume = options_.rtol_volume * V_ref_;
+    // Residual small and the last (full) update small: converged without another factorisation.
+    if (r_u <= tol_force && r_p <= tol_volume && last_full_step_mm <= options_.tol_update_mm) {
+      rep.converged = true;
+      rep.iterations = it;
+      rep.last_update_mm = last_full_step_mm;
+      return rep;
+    }
 
     if (!lu_.factorize(assembler_->matrix())) {
       rep.failure = "singular tangent";
@@ -157,6 +166,7 @@ NewtonReport StaticSolver::newton() {
       rep.failure = "line search found no decrease at iteration " + std::to_string(it);
       return rep;
     }
+    last_full_step_mm = t == 1.0 ? du_max : std::numeric_limits<double>::infinity();
     U_.swap(U_trial);
     status = assembler_->assemble(law_, U_, R_, true);
   }

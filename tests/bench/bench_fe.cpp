@@ -121,6 +121,7 @@ void BM_WarmStep(benchmark::State& state) {
     if (!rep.converged) state.SkipWithError(rep.failure.c_str());
   }
   state.counters["newton_iterations"] = rep.newton_iterations;
+  state.counters["factorizations"] = rep.n_factorizations;
 }
 BENCHMARK(BM_WarmStep)->Unit(benchmark::kMillisecond);
 
