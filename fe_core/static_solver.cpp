@@ -44,6 +44,7 @@ StaticSolver::StaticSolver(Mesh mesh, std::vector<DirichletSet> constraints, con
 void StaticSolver::set_state(const Eigen::VectorXd& U) {
   if (U.size() != U_.size()) throw std::invalid_argument("StaticSolver::set_state: wrong state size");
   U_ = U;
+  assembler_->assemble(law_, U_, R_, false);  // reaction_N() and residual() describe the new state
 }
 
 void StaticSolver::apply_load(const Load& load) {

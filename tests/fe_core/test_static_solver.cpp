@@ -225,3 +225,17 @@ TEST(StaticSolver, FailedPathKeepsLastConvergedState) {
   EXPECT_EQ(solver.law().alpha(), alpha_converged);
   EXPECT_NEAR((solver.reaction_N(top) - reaction_converged).norm(), 0.0, 1e-12 * reaction_converged.norm());
 }
+
+// A state handed to another solver (a warm start) brings its reactions with it.
+TEST(StaticSolver, SetStateRefreshesReactions) {
+  Mesh mesh = box_mesh(Vec3(5, 4, 10), {1, 1, 2});
+  const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
+  const MuscleParams params = MuscleParams::biceps();
+  StaticSolver solved(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+  ASSERT_TRUE(solved.solve_path(roller_stretch_load(params, 1.3, 1.0), 0.0, 1.0).converged);
+  StaticSolver fresh(mesh, roller_supports(mesh), solved.law());
+  fresh.set_state(solved.state());
+  const Vec3 expected = solved.reaction_N(top);
+  ASSERT_GT(expected[2], 1.0);
+  EXPECT_LT((fresh.reaction_N(top) - expected).norm(), 1e-12 * expected.norm());
+}
