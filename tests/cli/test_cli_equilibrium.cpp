@@ -1,7 +1,5 @@
 // The real `elbow` binary: import-table and every `solve` scenario, JSON keys, exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +8,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "cli_run.hpp"
 
 namespace {
 
@@ -21,13 +21,8 @@ struct CmdResult {
 };
 
 CmdResult run(const std::string& args) {
-  const std::string cmd = std::string(ELBOW_BIN) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  const elbow::cli_test::CliRun r = elbow::cli_test::run_elbow(args);
+  return {r.code, r.out};
 }
 
 std::string scratch(const std::string& name) {

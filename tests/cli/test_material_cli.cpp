@@ -1,54 +1,21 @@
 // `elbow material` end to end: the real binary, its JSON/CSV output against the library,
 // and the exit code / one-line message contract for bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "fe_core/material.hpp"
 
+using namespace elbow::cli_test;
+
 namespace {
-
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Arguments are passed through the shell; every test argument is a plain token.
-CliRun run_elbow(const std::string& args) {
-  static int counter = 0;
-  const std::string base = testing::TempDir() + "elbow_material_cli_" + std::to_string(::getpid()) + "_" +
-                           std::to_string(counter++);
-  const std::string cmd = std::string("'") + ELBOW_BIN + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
-  const int status = std::system(cmd.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(base + ".out"), slurp(base + ".err")};
-  std::remove((base + ".out").c_str());
-  std::remove((base + ".err").c_str());
-  return r;
-}
-
-int count_lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += (c == '\n');
-  return n;
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> parts;
@@ -183,11 +150,5 @@ TEST(MaterialCli, BadInputExitsTwoWithOneLine) {
       "material --muscle biceps",                               // no stretch
       "material --stretch 1.2",                                 // no muscle
   };
-  for (const char* args : bad) {
-    const CliRun r = run_elbow(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(count_lines(r.err), 1) << args << "\n" << r.err;
-    EXPECT_EQ(r.err.rfind("elbow: error: ", 0), 0u) << args << "\n" << r.err;
-    EXPECT_TRUE(r.out.empty()) << args << "\n" << r.out;
-  }
+  for (const char* args : bad) expect_bad_input(args);
 }
