@@ -239,3 +239,30 @@ TEST(StaticSolver, SetStateRefreshesReactions) {
   ASSERT_GT(expected[2], 1.0);
   EXPECT_LT((fresh.reaction_N(top) - expected).norm(), 1e-12 * expected.norm());
 }
+
+// The tangent predictor is Newton's first step with the boundary increment (K_fc ΔU_c) and
+// the load's change of the law included: the first residual of a step of size ds is O(ds²)
+// with it and O(ds) without it.
+TEST(StaticSolver, TangentPredictorIsSecondOrderInTheStep) {
+  Mesh mesh = box_mesh(Vec3(10, 10, 20), {1, 1, 2});
+  set_uniform_fibres(mesh, Vec3(std::sin(M_PI / 6), 0, std::cos(M_PI / 6)));  // non-homogeneous
+  const MuscleParams params = MuscleParams::biceps();
+  const LoadFunction load = roller_stretch_load(params, 1.25, 0.5);
+  StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+  ASSERT_TRUE(solver.solve_path(load, 0.0, 0.5).converged);
+  const Eigen::VectorXd U_half = solver.state();
+  const auto first_residual = [&](double ds, bool predictor) {
+    solver.options().tangent_predictor = predictor;
+    solver.set_state(U_half);
+    const PathReport rep = solver.solve_path(load, 0.5, 0.5 + ds);
+    EXPECT_TRUE(rep.converged) << rep.failure;
+    EXPECT_EQ(rep.n_steps, 1);
+    return rep.last.residual_history.front();
+  };
+  const double with_2 = first_residual(0.02, true), with_1 = first_residual(0.01, true);
+  const double plain_2 = first_residual(0.02, false), plain_1 = first_residual(0.01, false);
+  const double order_with = std::log2(with_2 / with_1), order_plain = std::log2(plain_2 / plain_1);
+  EXPECT_GT(order_with, 1.8) << with_2 << " " << with_1;
+  EXPECT_LT(order_plain, 1.2) << plain_2 << " " << plain_1;
+  EXPECT_LT(with_1, 0.05 * plain_1);
+}
