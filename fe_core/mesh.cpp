@@ -1,6 +1,7 @@
 #include "fe_core/mesh.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "fe_core/errors.hpp"
 
@@ -52,6 +53,14 @@ Mesh structured_mesh(const std::array<int, 3>& n_cells, const std::function<Vec3
         mesh.elements.push_back(conn);
         mesh.pressure_elements.push_back(pconn);
       }
+  // An inverted or degenerate reference element would make dV ≤ 0 in every kernel: reject it here.
+  const GaussRule27& rule = gauss_rule27();
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    const Mat27x3 Xe = mesh.element_coordinates(e);
+    for (int g = 0; g < n_gauss_points; ++g)
+      if (!((Xe.transpose() * rule.dN_dxi[g]).determinant() > 0.0))
+        throw InputError("mesh: element " + std::to_string(e) + " is inverted or degenerate in the reference configuration");
+  }
   mesh.tissue.assign(mesh.elements.size(), ElementTissue{});
   assign_axial_fibres(mesh);
   return mesh;
