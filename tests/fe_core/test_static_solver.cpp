@@ -169,8 +169,9 @@ TEST(StaticSolver, NewtonConvergesQuadratically) {
 }
 
 TEST(StaticSolver, NonHomogeneousShearConvergesUnderMeshRefinement) {
-  const ShearResult r1 = solve_sheared_block(1), r2 = solve_sheared_block(2), r4 = solve_sheared_block(4);
-  ASSERT_TRUE(r1.report.converged && r2.report.converged && r4.report.converged);
+  const ShearResult r1 = solve_sheared_block(1), r2 = solve_sheared_block(2), r3 = solve_sheared_block(3),
+                    r4 = solve_sheared_block(4);
+  ASSERT_TRUE(r1.report.converged && r2.report.converged && r3.report.converged && r4.report.converged);
   // The free corner's position: successive differences must shrink (Q2 is higher order).
   const double c12 = (r1.corner_position_mm - r2.corner_position_mm).norm();
   const double c24 = (r2.corner_position_mm - r4.corner_position_mm).norm();
@@ -182,6 +183,13 @@ TEST(StaticSolver, NonHomogeneousShearConvergesUnderMeshRefinement) {
               r2.corner_position_mm[1], r4.corner_position_mm[0], r4.corner_position_mm[1], c12, c24);
   EXPECT_LT(c24, 0.5 * c12);
   EXPECT_LT(std::abs(f2 - f4) / f4, 1e-2);
+  // The force is an integral quantity, converging where the corner (an edge singularity of
+  // the roller/free-face junction) need not be monotone: from h = 1/2 on, the successive
+  // differences shrink and the error against the finest mesh drops (f1 → f2 is pre-asymptotic).
+  const double f3 = r3.top_reaction_N[2];
+  std::printf("inclined-fibre block: top force on 3 elements across %.6f N\n", f3);
+  EXPECT_LT(std::abs(f4 - f3), 0.6 * std::abs(f3 - f2));
+  EXPECT_LT(std::abs(f3 - f4), 0.5 * std::abs(f2 - f4));
   // The state is genuinely non-homogeneous: the corner moved inwards by more than the
   // differences between meshes, and unequally in x and y (the fibres lean along x).
   const Vec3 corner_ref(10, 10, 20);
