@@ -1,6 +1,7 @@
 #include "fe_core/static_solver.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -43,6 +44,7 @@ StaticSolver::StaticSolver(Mesh mesh, std::vector<DirichletSet> constraints, con
 void StaticSolver::set_state(const Eigen::VectorXd& U) {
   if (U.size() != U_.size()) throw std::invalid_argument("StaticSolver::set_state: wrong state size");
   U_ = U;
+  assembler_->assemble(law_, U_, R_, false);  // reaction_N() and residual() describe the new state
 }
 
 void StaticSolver::apply_load(const Load& load) {
@@ -105,6 +107,7 @@ NewtonReport StaticSolver::newton() {
   const int n_free = dofs_->n_free();
   Eigen::VectorXd rhs(n_free), R_trial, U_trial;
   AssemblyStatus status = assembler_->assemble(law_, U_, R_, true);
+  double last_full_step_mm = std::numeric_limits<double>::infinity();  // ‖Δu‖_∞ of the last undamped step
   for (int it = 0;; ++it) {
     if (!status.valid) {
       std::ostringstream msg;
@@ -130,6 +133,13 @@ NewtonReport StaticSolver::newton() {
       if (dofs_->free_index(i) < 0) reaction2 += R_[i] * R_[i];
     const double tol_force = options_.atol_force_N + options_.rtol_force * std::max(std::sqrt(reaction2), 1.0);
     const double tol_volume = options_.rtol_volume * V_ref_;
+    // Residual small and the last (full) update small: converged without another factorisation.
+    if (r_u <= tol_force && r_p <= tol_volume && last_full_step_mm <= options_.tol_update_mm) {
+      rep.converged = true;
+      rep.iterations = it;
+      rep.last_update_mm = last_full_step_mm;
+      return rep;
+    }
 
     if (!lu_.factorize(assembler_->matrix())) {
       rep.failure = "singular tangent";
@@ -177,6 +187,7 @@ NewtonReport StaticSolver::newton() {
       rep.failure = "line search found no decrease at iteration " + std::to_string(it);
       return rep;
     }
+    last_full_step_mm = t == 1.0 ? du_max : std::numeric_limits<double>::infinity();
     U_.swap(U_trial);
     status = assembler_->assemble(law_, U_, R_, true);
   }
@@ -205,11 +216,20 @@ PathReport StaticSolver::solve_path(const LoadFunction& load, double s_begin, do
   rep.s_reached = s_begin;
   const double range = s_end - s_begin;
   if (range == 0.0) {
+    const Eigen::VectorXd U_old = U_;
+    const MuscleLaw law_old = law_;
+    const int factorizations_before = lu_.n_factorizations();
     apply_load(load(s_end));
     rep.last = newton();
+    rep.n_factorizations = lu_.n_factorizations() - factorizations_before;
     rep.converged = rep.last.converged;
     rep.newton_iterations = rep.last.iterations;
     rep.failure = rep.last.failure;
+    if (!rep.converged) {  // hand back the state we started from, never the failed iterate
+      U_ = U_old;
+      law_ = law_old;
+      assembler_->assemble(law_, U_, R_, false);
+    }
     return rep;
   }
   const int factorizations_before = lu_.n_factorizations();

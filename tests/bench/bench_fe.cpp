@@ -1,7 +1,6 @@
 // FE core benchmarks on a 3×3×16-element hex27 swept muscle-like body (spindle-shaped,
-// 120 mm long): assembly (also with contact on the lateral surface), one factorisation +
-// solve, a full Newton solve to 30 % fibre stretch at α = 1, and the contact face kernel
-// on the humerus. Counters report DoFs, non-zeros and Newton iterations.
+// 120 mm long): assembly, one factorisation + solve, and a full Newton solve to 30 %
+// fibre stretch at α = 1. Counters report DoFs, non-zeros and Newton iterations.
 #include <cmath>
 
 #include <benchmark/benchmark.h>
@@ -46,28 +45,43 @@ LoadFunction stretch_load(double stretch, double alpha) {
   };
 }
 
-void BM_Assembly(benchmark::State& state) {
+// The body at 5 % stretch, α = 1, with its own assembler: the state the kernels are timed at.
+struct StretchedBody {
   Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
+  StaticSolver solver{b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0)};
+  Assembler assembler{solver.mesh(), solver.dofs()};
   Eigen::VectorXd R;
+  StretchedBody() { solver.apply_load(stretch_load(1.05, 1.0)(1.0)); }
+  void assemble(bool want_K) { assembler.assemble(solver.law(), solver.state(), R, want_K); }
+};
+
+void BM_Assembly(benchmark::State& state) {
+  StretchedBody body;
   for (auto _ : state) {
-    assembler.assemble(solver.law(), solver.state(), R, true);
-    benchmark::DoNotOptimize(R.data());
+    body.assemble(true);
+    benchmark::DoNotOptimize(body.R.data());
   }
-  state.counters["dofs"] = solver.dofs().n_free();
-  state.counters["nonzeros"] = assembler.n_nonzeros();
-  state.counters["elements"] = solver.mesh().n_elements();
+  state.counters["dofs"] = body.solver.dofs().n_free();
+  state.counters["nonzeros"] = body.assembler.n_nonzeros();
+  state.counters["elements"] = body.solver.mesh().n_elements();
 }
 BENCHMARK(BM_Assembly)->Unit(benchmark::kMillisecond);
 
+// Residual only: what each line-search trial costs.
+void BM_ResidualAssembly(benchmark::State& state) {
+  StretchedBody body;
+  for (auto _ : state) {
+    body.assemble(false);
+    benchmark::DoNotOptimize(body.R.data());
+  }
+}
+BENCHMARK(BM_ResidualAssembly)->Unit(benchmark::kMillisecond);
+
 // The same assembly plus the 192 lateral faces against a plane that cuts into the belly.
 void BM_AssemblyWithContact(benchmark::State& state) {
-  Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
+  StretchedBody body;
+  const StaticSolver& solver = body.solver;
+  Assembler& assembler = body.assembler;
   const PlaneBone plane(Vec3(0, 8, 0), Vec3(0, -1, 0));
   ContactSet contact{&plane, 10.0, {}};
   for (GridFace g : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})
@@ -101,30 +115,25 @@ void BM_ContactFaceHumerus(benchmark::State& state) {
 BENCHMARK(BM_ContactFaceHumerus)->Unit(benchmark::kMicrosecond);
 
 void BM_FactorizeAndSolve(benchmark::State& state) {
-  Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
-  Eigen::VectorXd R;
-  assembler.assemble(solver.law(), solver.state(), R, true);
+  StretchedBody body;
+  body.assemble(true);
   SparseLuSolver lu;
-  lu.analyze(assembler.matrix());
-  const Eigen::VectorXd rhs = Eigen::VectorXd::Ones(solver.dofs().n_free());
+  lu.analyze(body.assembler.matrix());
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Ones(body.solver.dofs().n_free());
   for (auto _ : state) {
-    lu.factorize(assembler.matrix());
+    lu.factorize(body.assembler.matrix());
     Eigen::VectorXd x = lu.solve(rhs);
     benchmark::DoNotOptimize(x.data());
   }
-  state.counters["dofs"] = solver.dofs().n_free();
+  state.counters["dofs"] = body.solver.dofs().n_free();
 }
 BENCHMARK(BM_FactorizeAndSolve)->Unit(benchmark::kMillisecond);
 
 // Forward/back substitution alone with an existing factorisation (the cost of reusing it).
 void BM_SolveWithFactorization(benchmark::State& state) {
-  Body b;
-  StaticSolver solver(b.mesh, b.sets, MuscleLaw(MuscleParams::biceps(), 1.0));
-  solver.apply_load(stretch_load(1.05, 1.0)(1.0));
-  Assembler assembler(solver.mesh(), solver.dofs());
+  StretchedBody body;
+  const StaticSolver& solver = body.solver;
+  Assembler& assembler = body.assembler;
   Eigen::VectorXd R;
   assembler.assemble(solver.law(), solver.state(), R, true);
   SparseLuSolver lu;
@@ -168,6 +177,7 @@ void BM_WarmStep(benchmark::State& state) {
     if (!rep.converged) state.SkipWithError(rep.failure.c_str());
   }
   state.counters["newton_iterations"] = rep.newton_iterations;
+  state.counters["factorizations"] = rep.n_factorizations;
 }
 BENCHMARK(BM_WarmStep)->Unit(benchmark::kMillisecond);
 
