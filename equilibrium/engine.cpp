@@ -51,6 +51,8 @@ const Bracket* nearest_bracket(const std::vector<Bracket>& bs, double x) {
 }
 
 // Runs the chosen method on one scalar unknown in [lo, hi]; interp also collects every root.
+// The result is trusted only if every evaluation was, the scan's included: a bracket found
+// (or a root missed) on untrusted data is as unreliable as an untrusted final point.
 RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_start, const std::vector<double>& nodes,
                       const RootOptions& ro, std::vector<RootResult>* all_roots) {
   switch (method) {
@@ -60,30 +62,62 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
       return solve_newton(f, x_start, ro);
     case Method::brent:
     case Method::interp: {
-      const auto brackets = scan_sign_changes(f, nodes, ro.lo, ro.hi);
-      RootResult none;
-      none.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
-      if (brackets.empty()) return none;
-      if (method == Method::brent) {
-        const Bracket* b = nearest_bracket(brackets, x_start);
-        return solve_nlopt_bracket(f, b->lo, b->hi, ro);
-      }
+      const SignChangeScan scan = scan_sign_changes(f, nodes, ro.lo, ro.hi);
       RootResult primary;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (const auto& b : brackets) {
-        RootResult r = b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
-        if (all_roots) all_roots->push_back(r);
-        const double d = std::abs(r.x - x_start);
-        if (r.converged && d < best_d) {
-          best_d = d;
-          primary = r;
+      if (scan.brackets.empty()) {
+        primary.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
+      } else if (method == Method::brent) {
+        const Bracket* b = nearest_bracket(scan.brackets, x_start);
+        primary = solve_nlopt_bracket(f, b->lo, b->hi, ro);
+      } else {
+        double best_d = std::numeric_limits<double>::infinity();
+        for (const auto& b : scan.brackets) {
+          RootResult r =
+              b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
+          if (all_roots) all_roots->push_back(r);
+          const double d = std::abs(r.x - x_start);
+          if (r.converged && d < best_d) {
+            best_d = d;
+            primary = r;
+          }
         }
+        if (!primary.converged) primary.message = "no bracketed root reached |M| <= tol";
       }
-      if (!primary.converged) primary.message = "no bracketed root reached |M| <= tol";
+      primary.trusted = primary.trusted && scan.trusted;
       return primary;
     }
   }
   return {};
+}
+
+// Copies what the engine knows at the answer's state: M, forces, lever arms, trust, error of M.
+void record_state(Answer& a, const Engine::MomentState& m) {
+  a.moment_Nmm = m.moment_Nmm;
+  a.biceps_force_N = m.forces.biceps.value;
+  a.triceps_force_N = m.forces.triceps.value;
+  a.biceps_lever_mm = m.forces.levers.biceps_mm;
+  a.triceps_lever_mm = m.forces.levers.triceps_mm;
+  a.force_lever_mm = m.forces.levers.force_mm;
+  a.trusted = m.forces.trusted();
+  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+}
+
+// Fills a solved answer from the root finder's result r and the state m at r.x; a.slope must
+// already hold dM/dx there. state_at(x) gives the forces of each history row.
+template <typename StateAt>
+void record_solve(Answer& a, Method method, const RootResult& r, const Engine::MomentState& m, const StateAt& state_at) {
+  a.method = method_name(method);
+  a.iterations = r.iterations;
+  a.converged = r.converged;
+  a.message = r.message;
+  record_state(a, m);
+  a.trusted = a.trusted && r.trusted;  // untrusted if any evaluation of the solve was, not only the last
+  a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δx ≈ δM / |dM/dx|
+  int i = 0;
+  for (const auto& h : r.history) {
+    const auto s = state_at(h.x).forces;
+    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
+  }
 }
 
 }  // namespace
@@ -161,9 +195,10 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const auto& nodes = source_->theta_nodes();
   RootOptions ro{o.tol_Nmm, std::max(kThetaMin_deg, nodes.front()), std::min(kThetaMax_deg, nodes.back()),
                  o.max_iterations, o.history};
+  const auto state_at = [&](double th) { return moment(th, q.alpha_b, q.alpha_t, q.force_N); };
   const ProbeFn f = [&](double th) {
-    const auto m = moment(th, q.alpha_b, q.alpha_t, q.force_N);
-    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg};
+    const auto m = state_at(th);
+    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
@@ -172,35 +207,15 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
 
   Answer a;
   a.scenario = "forward";
-  a.method = method_name(o.method);
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
   a.theta_deg = r.x;
-  a.iterations = r.iterations;
-  a.converged = r.converged;
-  a.message = r.message;
-  const auto m = moment(r.x, q.alpha_b, q.alpha_t, q.force_N);
-  a.moment_Nmm = m.moment_Nmm;
+  const auto m = state_at(r.x);
   a.slope = m.dM_dtheta_per_deg;
-  a.biceps_force_N = m.forces.biceps.value;
-  a.triceps_force_N = m.forces.triceps.value;
-  a.biceps_lever_mm = m.forces.levers.biceps_mm;
-  a.triceps_lever_mm = m.forces.levers.triceps_mm;
-  a.force_lever_mm = m.forces.levers.force_mm;
-  a.trusted = m.forces.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
-  a.error_estimate = m.error_estimate_Nmm / std::abs(m.dM_dtheta_per_deg);  // δθ ≈ δM / |dM/dθ|
-  int i = 0;
-  for (const auto& h : r.history) {
-    const auto s = source_->evaluate(h.x, q.alpha_b, q.alpha_t);
-    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
-  }
-  for (const auto& rr : roots) {
-    if (!rr.converged) continue;
-    const auto s = source_->evaluate(rr.x, q.alpha_b, q.alpha_t);
-    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, s.trusted()});
-  }
+  record_solve(a, o.method, r, m, state_at);
+  for (const auto& rr : roots)
+    if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
   return finish(std::move(a), o);
 }
 
@@ -216,48 +231,29 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   const bool solve_b = q.muscle == Muscle::biceps;
   const auto& nodes = source_->alpha_nodes(q.muscle);
   RootOptions ro{o.tol_Nmm, std::max(0.0, nodes.front()), std::min(1.0, nodes.back()), o.max_iterations, o.history};
-  auto state_at = [&](double alpha) {
+  const auto state_at = [&](double alpha) {
     return solve_b ? moment(q.theta_deg, alpha, q.alpha_other, q.force_N)
                    : moment(q.theta_deg, q.alpha_other, alpha, q.force_N);
   };
   const ProbeFn f = [&](double alpha) {
     const auto m = state_at(alpha);
-    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t};
+    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots);
 
   Answer a;
   a.scenario = "inverse";
-  a.method = method_name(o.method);
   a.muscle = q.muscle;
   a.theta_deg = q.theta_deg;
   a.force_N = q.force_N;
   (solve_b ? a.alpha_b : a.alpha_t) = r.x;
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
-  a.iterations = r.iterations;
-  a.converged = r.converged;
-  a.message = r.message;
   const auto m = state_at(r.x);
-  a.moment_Nmm = m.moment_Nmm;
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
-  a.biceps_force_N = m.forces.biceps.value;
-  a.triceps_force_N = m.forces.triceps.value;
-  a.biceps_lever_mm = m.forces.levers.biceps_mm;
-  a.triceps_lever_mm = m.forces.levers.triceps_mm;
-  a.force_lever_mm = m.forces.levers.force_mm;
-  a.trusted = m.forces.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
-  a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δα ≈ δM / |dM/dα|
-  int i = 0;
-  for (const auto& h : r.history) {
-    const auto s = state_at(h.x).forces;
-    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
-  }
-  for (const auto& rr : roots) {
-    if (!rr.converged) continue;
-    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, state_at(rr.x).forces.trusted()});
-  }
+  record_solve(a, o.method, r, m, state_at);
+  for (const auto& rr : roots)
+    if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
   return finish(std::move(a), o);
 }
 
@@ -275,17 +271,10 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   a.alpha_t = q.alpha_t;
   a.force_N = -(s.biceps.value * l.biceps_mm + s.triceps.value * l.triceps_mm) / l.force_mm;  // paper eq. 35
   const auto m = moment(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N);
-  a.moment_Nmm = m.moment_Nmm;
+  record_state(a, m);
   a.slope = l.force_mm;  // dM/dF
-  a.biceps_force_N = s.biceps.value;
-  a.triceps_force_N = s.triceps.value;
-  a.biceps_lever_mm = l.biceps_mm;
-  a.triceps_lever_mm = l.triceps_mm;
-  a.force_lever_mm = l.force_mm;
   a.iterations = 0;
   a.converged = true;
-  a.trusted = s.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
   return finish(std::move(a), o);
 }

@@ -14,6 +14,14 @@ void record(RootResult& r, const RootOptions& opt, double x, double m, double sl
   if (opt.record_history) r.history.push_back({x, m, slope});
 }
 
+// Evaluates f and folds the probe's trust into r: an answer is only as trusted as every
+// evaluation that led to it, not just the last one.
+Probe probe(const ProbeFn& f, double x, RootResult& r) {
+  const Probe p = f(x);
+  r.trusted = r.trusted && p.trusted;
+  return p;
+}
+
 struct Context {
   const ProbeFn* f;
   const RootOptions* opt;
@@ -24,11 +32,11 @@ struct Context {
 // Objective M(x)²: its minimum on a sign-change bracket is the root, where it is 0.
 double objective(unsigned n, const double* x, double* grad, void* data) {
   auto& c = *static_cast<Context*>(data);
-  const Probe p = (*c.f)(x[0]);
-  if (grad && n == 1) grad[0] = 2.0 * p.moment_Nmm * p.slope;
   auto& r = *c.result;
+  const Probe p = probe(*c.f, x[0], r);
+  if (grad && n == 1) grad[0] = 2.0 * p.moment_Nmm * p.slope;  // d(M²)/dx
   ++r.iterations;
-  if (c.opt->record_history) r.history.push_back({x[0], p.moment_Nmm, p.slope});
+  record(r, *c.opt, x[0], p.moment_Nmm, p.slope);
   if (std::abs(p.moment_Nmm) < c.best_abs) {
     c.best_abs = std::abs(p.moment_Nmm);
     r.x = x[0];
@@ -43,10 +51,10 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
 RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt) {
   RootResult r;
   double x_prev = std::clamp(x0, opt.lo, opt.hi);
-  double m_prev = f(x_prev).moment_Nmm;
+  double m_prev = probe(f, x_prev, r).moment_Nmm;
   double x = std::clamp(x1, opt.lo, opt.hi);
   for (int i = 1; i <= opt.max_iterations; ++i) {
-    const Probe p = f(x);
+    const Probe p = probe(f, x, r);
     const double quotient = (p.moment_Nmm - m_prev) / (x - x_prev);  // paper eq. 30 / eq. 33
     record(r, opt, x, p.moment_Nmm, quotient);
     r.x = x;
@@ -76,13 +84,13 @@ RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt
   // Last points seen with M < 0 and M > 0: together they bracket a root.
   double x_neg = kNoBracket, x_pos = kNoBracket;
   if (!std::isnan(bracket_lo) && !std::isnan(bracket_hi)) {
-    const double m_lo = f(bracket_lo).moment_Nmm;
+    const double m_lo = probe(f, bracket_lo, r).moment_Nmm;
     (m_lo < 0 ? x_neg : x_pos) = bracket_lo;
     (m_lo < 0 ? x_pos : x_neg) = bracket_hi;
   }
   double x = std::clamp(x_start, opt.lo, opt.hi);
   for (int i = 1; i <= opt.max_iterations; ++i) {
-    const Probe p = f(x);
+    const Probe p = probe(f, x, r);
     record(r, opt, x, p.moment_Nmm, p.slope);
     r.iterations = i;
     r.x = x;
@@ -119,20 +127,25 @@ RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt
   return r;
 }
 
-std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi) {
+SignChangeScan scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi) {
   std::vector<double> xs{lo};
   for (double n : nodes)
     if (n > lo && n < hi) xs.push_back(n);
   xs.push_back(hi);
-  std::vector<Bracket> out;
-  double m_prev = f(xs[0]).moment_Nmm;
-  if (m_prev == 0.0) out.push_back({xs[0], xs[0]});
+  SignChangeScan out;
+  auto moment_at = [&](double x) {
+    const Probe p = f(x);
+    out.trusted = out.trusted && p.trusted;
+    return p.moment_Nmm;
+  };
+  double m_prev = moment_at(xs[0]);
+  if (m_prev == 0.0) out.brackets.push_back({xs[0], xs[0]});
   for (std::size_t k = 1; k < xs.size(); ++k) {
-    const double m = f(xs[k]).moment_Nmm;
+    const double m = moment_at(xs[k]);
     if (m == 0.0)
-      out.push_back({xs[k], xs[k]});
+      out.brackets.push_back({xs[k], xs[k]});
     else if (m_prev != 0.0 && (m < 0) != (m_prev < 0))
-      out.push_back({xs[k - 1], xs[k]});
+      out.brackets.push_back({xs[k - 1], xs[k]});
     m_prev = m;
   }
   return out;
@@ -141,9 +154,13 @@ std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<doubl
 RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt) {
   RootResult r;
   if (a == b) {  // the scan landed exactly on a root
-    const Probe p = f(a);
-    r = {a, p.moment_Nmm, p.slope, 1, std::abs(p.moment_Nmm) <= opt.tol_Nmm, {}, {}};
-    if (opt.record_history) r.history.push_back({a, p.moment_Nmm, p.slope});
+    const Probe p = probe(f, a, r);
+    r.x = a;
+    r.moment_Nmm = p.moment_Nmm;
+    r.slope = p.slope;
+    r.iterations = 1;
+    r.converged = std::abs(p.moment_Nmm) <= opt.tol_Nmm;
+    record(r, opt, a, p.moment_Nmm, p.slope);
     return r;
   }
   Context ctx{&f, &opt, &r};

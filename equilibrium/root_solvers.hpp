@@ -13,7 +13,8 @@ inline constexpr double kNoBracket = std::numeric_limits<double>::quiet_NaN();
 
 struct Probe {
   double moment_Nmm = 0.0;
-  double slope = 0.0;  // dM/dx from the interpolant
+  double slope = 0.0;    // dM/dx from the interpolant
+  bool trusted = true;   // false if this evaluation used untrusted data (the solvers only pass it on)
 };
 using ProbeFn = std::function<Probe(double x)>;
 
@@ -36,6 +37,7 @@ struct RootResult {
   double slope = 0.0;  // analytic dM/dx at x
   int iterations = 0;  // iterates evaluated, the starting one counted as 1 (as in Tables 2–5)
   bool converged = false;
+  bool trusted = true;  // every probe the solver evaluated was trusted, not just the one at x
   std::string message;  // why it did not converge
   std::vector<RootIteration> history;
 };
@@ -53,9 +55,13 @@ RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt
 struct Bracket {
   double lo = 0.0, hi = 0.0;
 };
+struct SignChangeScan {
+  std::vector<Bracket> brackets;
+  bool trusted = true;  // every scan probe was trusted: a bracket found (or missed) from untrusted data is not
+};
 // Every interval between consecutive scan nodes (restricted to [lo, hi], endpoints added)
 // on which M changes sign; a node where M is exactly 0 yields a degenerate bracket.
-std::vector<Bracket> scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi);
+SignChangeScan scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi);
 
 // The "brent" method, driven through NLopt (root_solvers.cpp is the only NLopt user).
 // NLopt has no scalar root finder, so the root of M on a sign-change bracket [a, b] is found

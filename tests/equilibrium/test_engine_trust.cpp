@@ -13,6 +13,7 @@
 namespace elbow::eq {
 namespace {
 
+using testing::paper_engine;
 using testing::paper_table;
 
 // Paper table with one non-converged triceps node at θ = 58°, α = 0.3: in the stencil of the
@@ -77,6 +78,60 @@ TEST(EngineTrust, AllowUntrustedAnswersAndSaysSo) {
   EXPECT_TRUE(e.forward({0.8858, 0.29, 22.0}, {}).trusted);
 }
 
+// Paper table with one non-converged (value kept) triceps node at θ = 60°, α = 0.3: in the
+// stencil of the starts θ⁽⁰⁾ = 60°, θ⁽¹⁾ = 61° of the Table 4 solve, not of its answer 70°
+// (cell [70°, 71°], whose patch uses θ nodes 69…72): the hole is only on the way there.
+ForceTable table_with_hole_on_the_path() {
+  ForceTable t = paper_table();
+  t.triceps.converged(50, 3) = 0;
+  return t;
+}
+
+TEST(EngineTrust, AnUntrustedEvaluationOnTheWayMakesTheAnswerUntrusted) {
+  const Engine e(std::make_shared<TableForceSource>(table_with_hole_on_the_path()));
+  const double F = paper_engine().state({70.0, 0.8858, 0.29}, {}).force_N;
+  // The answer itself sits on trusted data: judged at the final point alone it would pass.
+  EXPECT_TRUE(e.source().evaluate(70.0, 0.8858, 0.29).trusted());
+  EXPECT_FALSE(e.source().evaluate(60.0, 0.8858, 0.29).trusted());
+  for (Method m : {Method::secant, Method::newton, Method::brent, Method::interp}) {
+    SolveOptions o;
+    o.method = m;
+    o.theta0_deg = 60.0;  // secant: θ⁽⁰⁾ = 60°, θ⁽¹⁾ = 61° (paper); newton starts at 60°
+    o.theta1_deg = 61.0;
+    EXPECT_THROW(e.forward({0.8858, 0.29, F}, o), NotConverged) << method_name(m);
+    o.allow_untrusted = true;
+    const Answer a = e.forward({0.8858, 0.29, F}, o);
+    ASSERT_TRUE(a.converged) << method_name(m) << ": " << a.message;
+    EXPECT_NEAR(a.theta_deg, 70.0, 1e-4) << method_name(m);
+    EXPECT_FALSE(a.trusted) << method_name(m);
+  }
+  // A Newton path that stays clear of the hole is trusted.
+  SolveOptions o;
+  o.theta0_deg = 68.0;
+  const Answer a = e.forward({0.8858, 0.29, F}, o);
+  EXPECT_TRUE(a.trusted);
+  EXPECT_NEAR(a.theta_deg, 70.0, 1e-4);
+}
+
+TEST(EngineTrust, InverseAuxiliaryPointCountsForTrust) {
+  // Hole at the triceps node θ = 70°, α = 0.5: only the secant's α⁽⁰⁾ = |0.51 − 0.01| and the
+  // first iterate α⁽¹⁾ = 0.51 touch it; the answer α_T = 0.29 has a stencil 0.198…0.4.
+  ForceTable t = paper_table();
+  t.triceps.converged(60, 5) = 0;
+  const Engine e(std::make_shared<TableForceSource>(t));
+  const double F = paper_engine().state({70.0, 0.8858, 0.29}, {}).force_N;
+  EXPECT_TRUE(e.source().evaluate(70.0, 0.8858, 0.29).trusted());
+  SolveOptions o;
+  o.method = Method::secant;
+  o.alpha1 = 0.51;
+  EXPECT_THROW(e.inverse({Muscle::triceps, 70.0, 0.8858, F}, o), NotConverged);
+  o.allow_untrusted = true;
+  const Answer a = e.inverse({Muscle::triceps, 70.0, 0.8858, F}, o);
+  ASSERT_TRUE(a.converged) << a.message;
+  EXPECT_NEAR(a.alpha_t, 0.29, 1e-6);
+  EXPECT_FALSE(a.trusted);
+}
+
 TEST(EngineTrust, ModelHashMismatchMakesEveryAnswerUntrusted) {
   const std::string right = sha256_file_hex(testing::paper_csv());
   EXPECT_EQ(right, paper_table().model_sha256);
@@ -131,6 +186,25 @@ TEST(EngineInterp, ReportsEveryEquilibriumWithItsStability) {
   EXPECT_NEAR(e.forward({0.5, 0.0, F}, o).theta_deg, 60.0, 0.01);
   o.method = Method::brent;
   EXPECT_NEAR(e.forward({0.5, 0.0, F}, o).theta_deg, 60.0, 0.01);
+}
+
+TEST(EngineInterp, EachRootCarriesItsOwnTrustAndTheScanTaintsTheAnswer) {
+  const double F = 30.0;
+  ForceTable t = seven_root_table(F);
+  t.biceps.converged(90, 5) = 0;  // θ = 100°, α_B = 0.5: in the stencil of the root at 100° only
+  const Engine e(std::make_shared<TableForceSource>(t));
+  SolveOptions o;
+  o.method = Method::interp;
+  o.theta0_deg = 61.0;
+  // The primary root (60°) is on trusted data, but the scan that found it was not.
+  EXPECT_THROW(e.forward({0.5, 0.0, F}, o), NotConverged);
+  o.allow_untrusted = true;
+  const Answer a = e.forward({0.5, 0.0, F}, o);
+  ASSERT_TRUE(a.converged) << a.message;
+  EXPECT_FALSE(a.trusted);
+  EXPECT_NEAR(a.theta_deg, 60.0, 0.01);
+  ASSERT_EQ(a.roots.size(), 7u);
+  for (std::size_t k = 0; k < 7; ++k) EXPECT_EQ(a.roots[k].trusted, k != 4) << a.roots[k].x;
 }
 
 }  // namespace
