@@ -105,11 +105,14 @@ void record_state(Answer& a, const Engine::MomentState& m) {
 // Fills a solved answer from the root finder's result r and the state m at r.x; a.slope must
 // already hold dM/dx there. state_at(x) gives the forces of each history row.
 template <typename StateAt>
-void record_solve(Answer& a, Method method, const RootResult& r, const Engine::MomentState& m, const StateAt& state_at) {
-  a.method = method_name(method);
+void record_solve(Answer& a, const SolveOptions& o, const RootResult& r, const Engine::MomentState& m,
+                  const StateAt& state_at) {
+  a.method = method_name(o.method);
   a.iterations = r.iterations;
-  a.converged = r.converged;
-  a.message = r.message;
+  // Checked again at the reported state, so no solver's bookkeeping can pass off |M| > tol.
+  a.converged = r.converged && std::abs(m.moment_Nmm) <= o.tol_Nmm;  // paper eq. 34
+  a.message = r.converged && !a.converged ? "|M| = " + fmt(std::abs(m.moment_Nmm)) + " N*mm > tol at the reported point"
+                                          : r.message;
   record_state(a, m);
   a.trusted = a.trusted && r.trusted;  // untrusted if any evaluation of the solve was, not only the last
   a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δx ≈ δM / |dM/dx|
@@ -213,7 +216,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   a.theta_deg = r.x;
   const auto m = state_at(r.x);
   a.slope = m.dM_dtheta_per_deg;
-  record_solve(a, o.method, r, m, state_at);
+  record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
   return finish(std::move(a), o);
@@ -251,7 +254,7 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
   const auto m = state_at(r.x);
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
-  record_solve(a, o.method, r, m, state_at);
+  record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
   return finish(std::move(a), o);
@@ -274,7 +277,9 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   record_state(a, m);
   a.slope = l.force_mm;  // dM/dF
   a.iterations = 0;
-  a.converged = true;
+  // A NaN hole in the stencil gives a NaN force: never an answer, even with allow_untrusted.
+  a.converged = std::isfinite(a.force_N);
+  if (!a.converged) a.message = "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
   return finish(std::move(a), o);
 }

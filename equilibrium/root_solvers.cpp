@@ -163,6 +163,10 @@ RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootO
     record(r, opt, a, p.moment_Nmm, p.slope);
     return r;
   }
+  // Until an evaluation gives a finite M there is no best point: all-NaN probes (a NaN hole)
+  // must not leave the zero-initialised M looking like |M| <= tol.
+  r.x = 0.5 * (a + b);
+  r.moment_Nmm = std::numeric_limits<double>::quiet_NaN();
   Context ctx{&f, &opt, &r};
   nlopt_opt o = nlopt_create(NLOPT_LN_BOBYQA, 1);
   const double lo = std::min(a, b), hi = std::max(a, b);

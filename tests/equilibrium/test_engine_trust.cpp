@@ -132,6 +132,29 @@ TEST(EngineTrust, InverseAuxiliaryPointCountsForTrust) {
   EXPECT_FALSE(a.trusted);
 }
 
+TEST(EngineTrust, NaNHoleIsNeverAnAnswerEvenWhenUntrustedIsAllowed) {
+  const Engine e(std::make_shared<TableForceSource>(table_with_hole()));
+  for (Method m : {Method::secant, Method::newton, Method::brent, Method::interp}) {
+    SolveOptions o;
+    o.method = m;
+    o.allow_untrusted = true;
+    const Answer a = e.forward({0.8858, 0.29, 44.0}, o);
+    // Whatever a method reports, NaN data never becomes a converged equilibrium.
+    if (a.converged) {
+      EXPECT_TRUE(std::isfinite(a.theta_deg)) << method_name(m);
+      EXPECT_LE(std::abs(a.moment_Nmm), 1e-5) << method_name(m);
+      EXPECT_FALSE(a.trusted) << method_name(m);
+    } else {
+      EXPECT_FALSE(a.message.empty()) << method_name(m);
+    }
+  }
+  SolveOptions o;
+  o.allow_untrusted = true;
+  const Answer s = e.state({57.5, 0.8858, 0.29}, o);
+  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.message.empty());
+}
+
 TEST(EngineTrust, ModelHashMismatchMakesEveryAnswerUntrusted) {
   const std::string right = sha256_file_hex(testing::paper_csv());
   EXPECT_EQ(right, paper_table().model_sha256);
