@@ -144,6 +144,7 @@ std::string read_string_attr(hid_t obj, const char* name, const std::string& whe
   std::string s(size, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), size);
+  H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 does not convert between ASCII and UTF-8
   H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);  // NULLTERM would drop the last byte of a null-padded string
   if (H5Aread(attr.get(), mem.get(), s.data()) < 0) fail(label, "cannot read attribute " + where + "@" + name);
   s.erase(std::find(s.begin(), s.end(), '\0'), s.end());  // null-padded or null-terminated
@@ -203,12 +204,20 @@ class Writer {
     dataset(path, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data());
   }
 
-  void string_attr(hid_t obj, const char* name, const std::string& value) {
+  bool wanted_attr(const std::string& where, const char* name) const {
+    const std::string key = where + "@" + name;
+    return std::find(options_.omit_attributes.begin(), options_.omit_attributes.end(), key) ==
+           options_.omit_attributes.end();
+  }
+
+  void string_attr(hid_t obj, const std::string& where, const char* name, const std::string& value) {
+    if (!wanted_attr(where, name)) return;
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     if (options_.fixed_length_strings) {
       H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
       H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+      if (options_.fixed_length_utf8) H5Tset_cset(type.get(), H5T_CSET_UTF8);
       Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
       std::string padded = value.empty() ? std::string(1, '\0') : value;
       if (!a.ok() || H5Awrite(a.get(), type.get(), padded.data()) < 0) fail(label_, std::string("cannot write @") + name);
@@ -221,7 +230,9 @@ class Writer {
     if (!a.ok() || H5Awrite(a.get(), type.get(), &raw) < 0) fail(label_, std::string("cannot write @") + name);
   }
 
-  void number_attr(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
+  void number_attr(hid_t obj, const std::string& where, const char* name, hid_t file_type, hid_t mem_type,
+                   const void* value) {
+    if (!wanted_attr(where, name)) return;
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     Handle a(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     if (!a.ok() || H5Awrite(a.get(), mem_type, value) < 0) fail(label_, std::string("cannot write @") + name);
@@ -278,6 +289,8 @@ ForceTable read_table(const std::string& path) {
   {
     Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
     // Check the schema before anything else, so a foreign file gets the clearest message.
+    if (H5Aexists(root.get(), "schema") <= 0)
+      fail(path, "missing attribute /@schema: not an elbow force table, or one whose writing did not finish");
     t.schema = read_string_attr(root.get(), "schema", "/", path);
     if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
     const double version = read_number_attr(root.get(), "schema_version", "/", path);
@@ -316,16 +329,6 @@ void write_table(const std::string& path, const ForceTable& t, const TableWriteO
     const hid_t f = file.get();
     Writer w(f, options, path);
     try {
-      {
-        Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
-        w.string_attr(root.get(), "schema", t.schema);
-        const int version = t.schema_version;
-        w.number_attr(root.get(), "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
-        w.string_attr(root.get(), "model_sha256", t.model_sha256);
-        w.string_attr(root.get(), "created_utc", t.created_utc);
-        w.string_attr(root.get(), "generator", t.generator);
-        w.string_attr(root.get(), "model_config", t.model_config);
-      }
       w.group("/grid");
       w.vector("/grid/theta_deg", t.theta_deg);
       w.muscle("biceps", t.biceps);
@@ -334,9 +337,23 @@ void write_table(const std::string& path, const ForceTable& t, const TableWriteO
       w.vector("/lever_arms/theta_deg", t.lever_arms.theta_deg);
       w.vector("/lever_arms/biceps_mm", t.lever_arms.biceps_mm);
       w.vector("/lever_arms/triceps_mm", t.lever_arms.triceps_mm);
-      Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
-      w.number_attr(la.get(), "forearm_length_mm", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &t.lever_arms.forearm_length_mm);
-      w.string_attr(la.get(), "source", t.lever_arms.source);
+      {
+        Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
+        w.number_attr(la.get(), "/lever_arms", "forearm_length_mm", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                      &t.lever_arms.forearm_length_mm);
+        w.string_attr(la.get(), "/lever_arms", "source", t.lever_arms.source);
+      }
+      {
+        // Last, so that a file cut short anywhere above has no schema and is never read as a table.
+        Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+        w.string_attr(root.get(), "/", "model_sha256", t.model_sha256);
+        w.string_attr(root.get(), "/", "created_utc", t.created_utc);
+        w.string_attr(root.get(), "/", "generator", t.generator);
+        w.string_attr(root.get(), "/", "model_config", t.model_config);
+        const int version = t.schema_version;
+        w.number_attr(root.get(), "/", "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
+        w.string_attr(root.get(), "/", "schema", t.schema);
+      }
       if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) fail(path, "cannot flush " + tmp);
     } catch (...) {
       std::remove(tmp.c_str());

@@ -56,11 +56,15 @@ ForceTable read_table(const std::string& path);
 // Test hook: lets a test produce each malformed-file class through the one writer.
 struct TableWriteOptions {
   bool validate = true;                    // false: write the table as given, even if invalid
-  bool fixed_length_strings = false;       // true: fixed-length ASCII attributes (reader must accept)
+  bool fixed_length_strings = false;       // true: fixed-length attributes (reader must accept)
+  bool fixed_length_utf8 = false;          // with fixed_length_strings: UTF-8 rather than ASCII character set
   std::vector<std::string> omit_datasets;  // HDF5 paths to leave out, e.g. "/triceps/converged"
+  std::vector<std::string> omit_attributes;  // "<object>@<name>" to leave out, e.g. "/lever_arms@source"
 };
 
 // Writes to "<path>.tmp-<pid>" and renames it over path, so a reader never sees a partial file.
+// The root attributes, schema first, are written last: a file cut short at any point lacks
+// them and is rejected, whatever wrote it.
 void write_table(const std::string& path, const ForceTable& table, const TableWriteOptions& options = {});
 
 }  // namespace elbow::eq

@@ -56,8 +56,8 @@ TEST(TableFile, RoundTripKeepsEveryField) {
   EXPECT_EQ(r.lever_arms.source, "paper-polynomial");
   EXPECT_DOUBLE_EQ(r.lever_arms.forearm_length_mm, 282.5);
   EXPECT_EQ(r.lever_arms.biceps_mm, t.lever_arms.biceps_mm);
-  // B(70°, 0.8) straight from the CSV, magnitude taken (the source stores biceps negative).
-  EXPECT_NEAR(r.biceps.force_N(60, 8), 430.0, 60.0);
+  // B(70°, 0.8) straight from the CSV row "biceps,0.800,70,-426.648", magnitude taken.
+  EXPECT_EQ(r.biceps.force_N(60, 8), 426.648);
   EXPECT_GT(r.biceps.force_N.minCoeff(), 0.0);
 }
 
@@ -88,6 +88,50 @@ TEST(TableFile, AcceptsFixedLengthStrings) {
   EXPECT_EQ(r.schema, "elbow-force-table");
   EXPECT_EQ(r.lever_arms.source, "paper-polynomial");
   EXPECT_EQ(r.model_sha256, paper_table().model_sha256);
+}
+
+TEST(TableFile, AcceptsFixedLengthUtf8Strings) {
+  TableWriteOptions o;
+  o.fixed_length_strings = true;
+  o.fixed_length_utf8 = true;
+  ForceTable t = paper_table();
+  t.model_config = "θ₀ = 60°";  // non-ASCII bytes survive
+  const std::string path = scratch("fixed_utf8.h5");
+  write_table(path, t, o);
+  const ForceTable r = read_table(path);
+  EXPECT_EQ(r.schema, "elbow-force-table");
+  EXPECT_EQ(r.model_config, "θ₀ = 60°");
+  EXPECT_EQ(r.lever_arms.source, "paper-polynomial");
+}
+
+TEST(TableFile, RejectsEachMissingAttribute) {
+  for (const std::string attr : {"/@model_sha256", "/@created_utc", "/@generator", "/@model_config",
+                                 "/@schema_version", "/lever_arms@forearm_length_mm", "/lever_arms@source"}) {
+    TableWriteOptions o;
+    o.omit_attributes = {attr};
+    expect_rejected(write_bad("missing_attr.h5", paper_table(), o), "missing attribute " + attr);
+  }
+}
+
+TEST(TableFile, RejectsAFileWithoutSchemaAsNotATable) {
+  // A foreign HDF5 file, or one whose writer stopped before its last step (the schema attribute).
+  TableWriteOptions o;
+  o.omit_attributes = {"/@schema"};
+  expect_rejected(write_bad("no_schema.h5", paper_table(), o), "missing attribute /@schema: not an elbow force table");
+}
+
+TEST(TableFile, RejectsATruncatedFile) {
+  const std::string path = scratch("truncated.h5");
+  write_table(path, paper_table());
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  try {
+    read_table(path);
+    FAIL() << "read_table accepted a truncated file";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
 }
 
 TEST(TableFile, RejectsWrongSchema) {
