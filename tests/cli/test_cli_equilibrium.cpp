@@ -11,29 +11,54 @@
 #include <string>
 #include <vector>
 
+#include "equilibrium/paper_import.hpp"
+#include "equilibrium/table_file.hpp"
+
 namespace {
 
 using nlohmann::json;
 
+// A per-process scratch directory, removed with its contents when the test process exits.
+class ScratchDir {
+ public:
+  ScratchDir() : path_(std::filesystem::temp_directory_path() / ("elbow_cli_eq_" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path_);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;  // nothing useful to do about a failure at exit
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string scratch(const std::string& name) {
+  static const ScratchDir dir;
+  return (dir.path() / name).string();
+}
+
 struct CmdResult {
   int code;
   std::string out;
+  std::string err;
 };
 
 CmdResult run(const std::string& args) {
-  const std::string cmd = std::string(ELBOW_BIN) + " " + args + " 2>/dev/null";
+  const std::string err_path = scratch("stderr.txt");
+  const std::string cmd = std::string(ELBOW_BIN) + " " + args + " 2>" + err_path;
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
   while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
   const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("elbow_cli_eq_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  std::ifstream in(err_path);
+  std::stringstream err;
+  err << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, err.str()};
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
@@ -148,6 +173,68 @@ TEST(CliEquilibrium, ExitCodes) {
   ASSERT_EQ(u.code, 0);
   EXPECT_FALSE(json::parse(u.out)["trusted"].get<bool>());
   EXPECT_EQ(run(base + "0.8858 --model " + std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv").code, 0);
+}
+
+// Exit 2, nothing on stdout, and exactly one line on stderr that mentions `what`.
+void expect_bad_input(const CmdResult& r, const std::string& what) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;  // one line
+  EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+}
+
+TEST(CliEquilibrium, EveryBadInputClassIsOneLineAndExitTwo) {
+  const std::string t = " --table " + table();
+  expect_bad_input(run("solve forward" + t + " --alpha-b 0.8858 --alpha-t 0.29 --force 44 --theta0 5"),
+                   "theta0 = 5 deg is outside [10, 150]");
+  expect_bad_input(run("solve inverse --muscle triceps" + t + " --theta 160 --alpha-b 0.8858 --force 22"),
+                   "theta = 160 deg is outside [10, 150]");
+  expect_bad_input(run("solve state" + t + " --theta 70 --alpha-b 1.2 --alpha-t 0.29"), "alpha_b = 1.2 is outside [0, 1]");
+  expect_bad_input(run("solve forward" + t + " --alpha-b 0.8858 --alpha-t 0.29 --force nan"), "force_N = nan");
+  expect_bad_input(run("solve forward" + t + " --alpha-b nan --alpha-t 0.29 --force 44"), "alpha_b = nan");
+  expect_bad_input(run("solve forward" + t + " --alpha-b 0.8858 --alpha-t 0.29 --force 44 --frobnicate"),
+                   "--frobnicate");
+  expect_bad_input(run("solve inverse --muscle deltoid" + t + " --theta 70 --alpha-b 0.8 --force 22"), "deltoid");
+  expect_bad_input(run("solve forward --table " + scratch("nope.h5") + " --alpha-b 0.5 --alpha-t 0.29 --force 44"),
+                   "no such file");
+  // Foreign HDF5 files: another schema, and one without a schema attribute at all.
+  elbow::eq::ForceTable foreign = elbow::eq::import_paper_csv(std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv");
+  foreign.schema = "someone-elses-table";
+  elbow::eq::TableWriteOptions o;
+  o.validate = false;
+  const std::string other = scratch("foreign.h5");
+  elbow::eq::write_table(other, foreign, o);
+  expect_bad_input(run("solve state --table " + other + " --theta 70 --alpha-b 0.8 --alpha-t 0.29"),
+                   "schema is \"someone-elses-table\"");
+  o.omit_attributes = {"/@schema"};
+  const std::string unmarked = scratch("unmarked.h5");
+  elbow::eq::write_table(unmarked, foreign, o);
+  expect_bad_input(run("solve state --table " + unmarked + " --theta 70 --alpha-b 0.8 --alpha-t 0.29"),
+                   "missing attribute /@schema");
+  const std::string text = write_file("text.h5", "not hdf5\n");
+  expect_bad_input(run("solve state --table " + text + " --theta 70 --alpha-b 0.8 --alpha-t 0.29"), "not an HDF5 file");
+}
+
+TEST(CliEquilibrium, MalformedBatchRowsAreBadInput) {
+  // A row with the wrong number of fields: the whole file is refused, naming file and line.
+  const std::string short_row = write_file("short.csv", "alpha_b,alpha_t,force_N\n0.8858,0.29,44\n0.5,0.29\n");
+  expect_bad_input(run("solve forward --table " + table() + " --batch " + short_row), short_row + ":3: has 2 fields");
+  // A missing column in the header.
+  const std::string no_col = write_file("nocol.csv", "alpha_b,force_N\n0.8858,44\n");
+  expect_bad_input(run("solve forward --table " + table() + " --batch " + no_col), "missing column \"alpha_t\"");
+  // A non-numeric field: that row fails, the others are answered, exit 2.
+  const std::string word = write_file("word.csv", "alpha_b,alpha_t,force_N\n0.8858,0.29,44\nlots,0.29,44\n");
+  const CmdResult r = run("solve forward --table " + table() + " --batch " + word + " --json");
+  EXPECT_EQ(r.code, 2);
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_TRUE(lines[0]["converged"].get<bool>());
+  EXPECT_NE(lines[1]["error"].get<std::string>().find("\"lots\" is not a number"), std::string::npos) << lines[1];
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  // The series input is refused whole on a bad row, before anything is printed.
+  const std::string series = write_file("series_bad.csv", "t,alpha_b,alpha_t,force_N\n1,0.8858,0.29,44\n2,x,0.29,44\n");
+  expect_bad_input(run("solve series --table " + table() + " --input " + series), "\"x\" is not a number");
 }
 
 }  // namespace

@@ -20,11 +20,29 @@ inline const ForceTable& paper_table() {
 
 inline Engine paper_engine() { return Engine(std::make_shared<TableForceSource>(paper_table())); }
 
-// A per-process scratch directory, so parallel ctest runs do not collide.
+// A per-process scratch directory (parallel ctest runs do not collide), removed with
+// everything in it when the test process exits, so no test leaves files behind.
+class ScratchDir {
+ public:
+  ScratchDir()
+      : path_(std::filesystem::temp_directory_path() / ("elbow_eq_tests_" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path_);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;  // nothing useful to do about a failure at exit
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 inline std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("elbow_eq_tests_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  static const ScratchDir dir;
+  return (dir.path() / name).string();
 }
 
 }  // namespace elbow::eq::testing
