@@ -230,6 +230,8 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   const double alpha1 = o.alpha1.value_or(0.5);
   require_activation(alpha1, "alpha1");
   const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
+  if (o.method == Method::secant && alpha0 == alpha1)
+    throw InputError("alpha1 = " + fmt(alpha1) + " gives alpha0 = |alpha1 - 0.01| = alpha1 (paper eq. 33 needs them to differ)");
 
   const bool solve_b = q.muscle == Muscle::biceps;
   const auto& nodes = source_->alpha_nodes(q.muscle);

@@ -198,6 +198,19 @@ TEST(EnginePaper, RejectsBadInput) {
   EXPECT_THROW(parse_method("bisect"), InputError);
 }
 
+TEST(EnginePaper, SecantStartsThatCoincideAreBadInput) {
+  const Engine e = paper_engine();
+  SolveOptions o = opts(Method::secant);
+  o.alpha1 = 0.005;  // α⁽⁰⁾ = |0.005 − 0.01| = α⁽¹⁾: eq. 33's quotient is 0/0
+  EXPECT_THROW(e.inverse({Muscle::triceps, 70.0, 0.8858, 22.0}, o), InputError);
+  o.alpha1 = 0.2;
+  EXPECT_NO_THROW(e.inverse({Muscle::triceps, 70.0, 0.8858, 22.0}, o));
+  SolveOptions f = opts(Method::secant);
+  f.theta0_deg = 61.0;
+  f.theta1_deg = 61.0;
+  EXPECT_THROW(e.forward({0.8858, 0.29, 22.0}, f), InputError);
+}
+
 TEST(EnginePaper, NoEquilibriumInRangeIsNotConverged) {
   const Engine e = paper_engine();
   // A huge flexing force pins every method at the bound: never reported as a result.
