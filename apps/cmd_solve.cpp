@@ -267,8 +267,14 @@ void register_inverse(CLI::App* solve) {
   auto* at = cmd->add_option("--alpha-t", *alpha_t, "triceps activation (when solving biceps)");
   auto* fo = cmd->add_option("--force", *force, "external force F, N");
   auto* bo = cmd->add_option("--batch", *batch, "CSV with columns theta_deg, alpha_t|alpha_b (the other), force_N");
+  for (auto* single : {th, ab, at, fo}) single->excludes(bo);
   cmd->callback([=] {
     const Muscle m = parse_muscle(*muscle);
+    // The solved muscle's own activation is the unknown: a value for it would be silently ignored.
+    const auto* solved = m == Muscle::biceps ? ab : at;
+    if (solved->count())
+      throw InputError(std::string(solved->get_name()) + " is what --muscle " + *muscle + " solves for; give the other "
+                       "muscle's activation (and --alpha1 for the start)");
     const Engine engine = engine_from(*f);
     const SolveOptions o = options_from(*f);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";

@@ -196,6 +196,11 @@ TEST(CliEquilibrium, EveryBadInputClassIsOneLineAndExitTwo) {
   expect_bad_input(run("solve forward" + t + " --alpha-b 0.8858 --alpha-t 0.29 --force 44 --frobnicate"),
                    "--frobnicate");
   expect_bad_input(run("solve inverse --muscle deltoid" + t + " --theta 70 --alpha-b 0.8 --force 22"), "deltoid");
+  // inverse: the solved muscle's own activation, or single-query flags with --batch.
+  expect_bad_input(run("solve inverse --muscle biceps" + t + " --theta 70 --alpha-b 0.5 --alpha-t 0.29 --force 22"),
+                   "--alpha-b is what --muscle biceps solves for");
+  const std::string inv = write_file("inv_excl.csv", "theta_deg,alpha_b,force_N\n70,0.8858,22\n");
+  expect_bad_input(run("solve inverse --muscle triceps" + t + " --batch " + inv + " --theta 70"), "excludes");
   expect_bad_input(run("solve forward --table " + scratch("nope.h5") + " --alpha-b 0.5 --alpha-t 0.29 --force 44"),
                    "no such file");
   // Foreign HDF5 files: another schema, and one without a schema attribute at all.
