@@ -13,32 +13,15 @@
 
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace {
 
 using nlohmann::json;
 
-// A per-process scratch directory, removed with its contents when the test process exits.
-class ScratchDir {
- public:
-  ScratchDir() : path_(std::filesystem::temp_directory_path() / ("elbow_cli_eq_" + std::to_string(::getpid()))) {
-    std::filesystem::create_directories(path_);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir() {
-    std::error_code ec;  // nothing useful to do about a failure at exit
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 std::string scratch(const std::string& name) {
-  static const ScratchDir dir;
-  return (dir.path() / name).string();
+  static const elbow::testing::ScratchDir dir("elbow_cli_eq_");
+  return dir.file(name);
 }
 
 struct CmdResult {
