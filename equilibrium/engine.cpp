@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "equilibrium/root_solvers.hpp"
@@ -287,6 +288,17 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
 }
 
 std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+  // All steps are checked before any is solved, so a bad row is reported with its t and no work is wasted.
+  for (const auto& st : steps) {
+    try {
+      require_finite(st.t, "t");
+      require_activation(st.alpha_b, "alpha_b");
+      require_activation(st.alpha_t, "alpha_t");
+      require_finite(st.force_N, "force_N");
+    } catch (const InputError& e) {
+      throw InputError("series step t = " + fmt(st.t) + ": " + e.what());
+    }
+  }
   std::vector<Answer> out;
   SolveOptions o = options;
   for (std::size_t k = 0; k < steps.size(); ++k) {

@@ -211,6 +211,17 @@ TEST(EnginePaper, SecantStartsThatCoincideAreBadInput) {
   EXPECT_THROW(e.forward({0.8858, 0.29, 22.0}, f), InputError);
 }
 
+TEST(EnginePaper, SeriesRejectsABadStepBeforeSolvingAndNamesIt) {
+  const Engine e = paper_engine();
+  try {
+    e.series({{1, 0.8858, 0.29, 44}, {2, 0.32, 0.29, 44}, {3, 1.65, 0.29, 44}}, {});
+    FAIL() << "a step with alpha_b = 1.65 was accepted";
+  } catch (const InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("series step t = 3: alpha_b = 1.65 is outside [0, 1]"), std::string::npos)
+        << ex.what();
+  }
+}
+
 TEST(EnginePaper, NoEquilibriumInRangeIsNotConverged) {
   const Engine e = paper_engine();
   // A huge flexing force pins every method at the bound: never reported as a result.
