@@ -275,6 +275,10 @@ void validate_table(const ForceTable& t, const std::string& label) {
   if (!(la.forearm_length_mm > 0.0)) fail(label, "/lever_arms@forearm_length_mm must be positive");
   if (la.source != "paper-polynomial" && la.source != "model-geometry")
     fail(label, "/lever_arms@source is \"" + la.source + "\", expected \"paper-polynomial\" or \"model-geometry\"");
+  // Sampled lever arms are interpolated, not extrapolated: they must span the force grid.
+  if (la.source == "model-geometry" &&
+      (la.theta_deg.front() > t.theta_deg.front() || la.theta_deg.back() < t.theta_deg.back()))
+    fail(label, "/lever_arms/theta_deg does not cover /grid/theta_deg (model-geometry lever arms would be extrapolated)");
 }
 
 ForceTable read_table(const std::string& path) {

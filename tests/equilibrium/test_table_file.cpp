@@ -173,6 +173,18 @@ TEST(TableFile, RejectsShapeMismatch) {
   expect_rejected(write_bad("shape2.h5", u), "/triceps/converged has shape 140x11");
 }
 
+TEST(TableFile, RejectsModelGeometryLeverArmsThatDoNotCoverTheGrid) {
+  ForceTable t = paper_table();
+  t.lever_arms.source = "model-geometry";
+  for (auto* v : {&t.lever_arms.theta_deg, &t.lever_arms.biceps_mm, &t.lever_arms.triceps_mm}) v->resize(100);  // 10..109°
+  expect_rejected(write_bad("short_levers.h5", t), "/lever_arms/theta_deg does not cover /grid/theta_deg");
+  // The same truncation is harmless for the polynomial preset, which is evaluated, not sampled.
+  t.lever_arms.source = "paper-polynomial";
+  const std::string path = scratch("short_poly_levers.h5");
+  write_table(path, t);
+  EXPECT_EQ(read_table(path).lever_arms.theta_deg.size(), 100u);
+}
+
 TEST(TableFile, RejectsNaNForce) {
   ForceTable t = paper_table();
   t.triceps.force_N(10, 4) = std::numeric_limits<double>::quiet_NaN();
