@@ -71,22 +71,43 @@ Engine engine_from(const CommonFlags& f) {
   return Engine::from_table(f.table, hash);
 }
 
+// The key of the solved quantity (and of the history's x column): θ, the inverse's α, or F.
+const char* solved_key(const Answer& a) {
+  switch (a.scenario) {
+    case Scenario::inverse: return "alpha";
+    case Scenario::state: return "force_N";
+    case Scenario::forward:
+    case Scenario::series: return "theta_deg";
+  }
+  return "?";
+}
+
+double solved_value(const Answer& a) {
+  switch (a.scenario) {
+    case Scenario::inverse: return *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
+    case Scenario::state: return a.force_N;
+    case Scenario::forward:
+    case Scenario::series: return a.theta_deg;
+  }
+  return a.theta_deg;
+}
+
 json to_json(const Answer& a) {
   json j;
-  j["scenario"] = a.scenario;
+  j["scenario"] = scenario_name(a.scenario);
   j["method"] = a.method;
   if (a.t) j["t"] = *a.t;
   if (a.muscle) {
     j["muscle"] = muscle_name(*a.muscle);
-    j["alpha"] = *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
+    j["alpha"] = solved_value(a);
   }
   j["theta_deg"] = a.theta_deg;
   j["alpha_b"] = a.alpha_b;
   j["alpha_t"] = a.alpha_t;
   j["force_N"] = a.force_N;
   j["moment_Nmm"] = a.moment_Nmm;
-  j[a.scenario == "inverse" ? "dM_dalpha_Nmm" : (a.scenario == "state" ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] =
-      a.slope;
+  const bool inverse = a.scenario == Scenario::inverse;
+  j[inverse ? "dM_dalpha_Nmm" : (a.scenario == Scenario::state ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] = a.slope;
   j["iterations"] = a.iterations;
   j["converged"] = a.converged;
   j["trusted"] = a.trusted;
@@ -98,20 +119,19 @@ json to_json(const Answer& a) {
   j["error_estimate_moment_Nmm"] = a.error_estimate_moment_Nmm;
   if (!a.history.empty()) {
     json h = json::array();
-    const char* x = a.scenario == "inverse" ? "alpha" : "theta_deg";
     for (const auto& r : a.history)
-      h.push_back({{"i", r.i}, {x, r.x}, {"triceps_force_N", r.triceps_force_N}, {"biceps_force_N", r.biceps_force_N},
+      h.push_back({{"i", r.i}, {solved_key(a), r.x}, {"triceps_force_N", r.triceps_force_N}, {"biceps_force_N", r.biceps_force_N},
                    {"moment_Nmm", r.moment_Nmm}, {"slope", r.slope}});
     j["history"] = h;
   }
-  if (a.method == "interp") {
+  if (a.method == method_name(Method::interp)) {
     json roots = json::array();
     for (const auto& r : a.roots) {
-      json o = {{a.scenario == "inverse" ? "alpha" : "theta_deg", r.x},
+      json o = {{solved_key(a), r.x},
                 {"moment_Nmm", r.moment_Nmm},
                 {"slope", r.slope},
                 {"trusted", r.trusted}};
-      if (a.scenario != "inverse") o["stable"] = r.stable;
+      if (!inverse) o["stable"] = r.stable;
       roots.push_back(o);
     }
     j["roots"] = roots;
@@ -120,29 +140,26 @@ json to_json(const Answer& a) {
 }
 
 void print_text(const Answer& a) {
-  const char* what = a.scenario == "state" ? "force_N" : (a.scenario == "inverse" ? "alpha" : "theta_deg");
-  const double value = a.scenario == "state"     ? a.force_N
-                       : a.scenario == "inverse" ? (*a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t)
-                                                 : a.theta_deg;
-  std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n", what,
-              value, a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations, a.method.c_str(),
+  const bool inverse = a.scenario == Scenario::inverse;
+  std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n",
+              solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations, a.method.c_str(),
               a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
   if (!a.history.empty()) {
-    std::printf("%3s %12s %14s %14s %14s %14s\n", "i", a.scenario == "inverse" ? "alpha" : "theta_deg", "F_T_N", "F_B_N",
+    std::printf("%3s %12s %14s %14s %14s %14s\n", "i", solved_key(a), "F_T_N", "F_B_N",
                 "M_Nmm", "slope");
     for (const auto& r : a.history)
       std::printf("%3d %12.6f %14.6e %14.6e %14.6e %14.6e\n", r.i, r.x, r.triceps_force_N, r.biceps_force_N,
                   r.moment_Nmm, r.slope);
   }
-  if (a.method == "interp")
+  if (a.method == method_name(Method::interp))
     for (const auto& r : a.roots)
-      std::printf("root %s = %.6f  dM/dx = %.4e  %s%s\n", a.scenario == "inverse" ? "alpha" : "theta_deg", r.x, r.slope,
-                  a.scenario == "inverse" ? "" : (r.stable ? "stable" : "unstable"), r.trusted ? "" : " UNTRUSTED");
+      std::printf("root %s = %.6f  dM/dx = %.4e  %s%s\n", solved_key(a), r.x, r.slope,
+                  inverse ? "" : (r.stable ? "stable" : "unstable"), r.trusted ? "" : " UNTRUSTED");
 }
 
 // Single answer: printed only when converged; otherwise the failure is the (exit 3) error.
 void emit_single(const Answer& a, const CommonFlags& f) {
-  if (!a.converged) throw NotConverged(a.scenario + " (" + a.method + "): " + a.message);
+  if (!a.converged) throw NotConverged(scenario_name(a.scenario) + " (" + a.method + "): " + a.message);
   if (f.json)
     std::cout << to_json(a).dump(2) << "\n";
   else
@@ -193,7 +210,7 @@ void run_batch(const CsvTable& csv, bool as_json, Solve&& solve) {
         emit_row(a, as_json);
       else {
         ++tally.not_converged;
-        emit_failure(r, a.scenario + " (" + a.method + "): " + a.message, as_json);
+        emit_failure(r, scenario_name(a.scenario) + " (" + a.method + "): " + a.message, as_json);
       }
     } catch (const InputError& e) {
       ++tally.bad_input;

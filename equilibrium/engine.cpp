@@ -144,6 +144,16 @@ std::string method_name(Method m) {
   return "?";
 }
 
+std::string scenario_name(Scenario s) {
+  switch (s) {
+    case Scenario::forward: return "forward";
+    case Scenario::inverse: return "inverse";
+    case Scenario::state: return "state";
+    case Scenario::series: return "series";
+  }
+  return "?";
+}
+
 Muscle parse_muscle(const std::string& name) {
   if (name == "biceps") return Muscle::biceps;
   if (name == "triceps") return Muscle::triceps;
@@ -178,7 +188,7 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
 Answer Engine::finish(Answer a, const SolveOptions& options) const {
   a.source = source_->name();
   if (a.converged && !a.trusted && !options.allow_untrusted)
-    throw NotConverged(a.scenario + " answer at theta = " + fmt(a.theta_deg) + " deg, alpha_b = " + fmt(a.alpha_b) +
+    throw NotConverged(scenario_name(a.scenario) + " answer at theta = " + fmt(a.theta_deg) + " deg, alpha_b = " + fmt(a.alpha_b) +
                        ", alpha_t = " + fmt(a.alpha_t) +
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
                        "a model hash mismatch); no live model available (use --allow-untrusted to answer anyway)");
@@ -210,7 +220,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const RootResult r = run_method(o.method, f, theta0, start, nodes, ro, &roots);
 
   Answer a;
-  a.scenario = "forward";
+  a.scenario = Scenario::forward;
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
@@ -249,7 +259,7 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots);
 
   Answer a;
-  a.scenario = "inverse";
+  a.scenario = Scenario::inverse;
   a.muscle = q.muscle;
   a.theta_deg = q.theta_deg;
   a.force_N = q.force_N;
@@ -270,7 +280,7 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   const auto s = source_->evaluate(q.theta_deg, q.alpha_b, q.alpha_t);
   const auto& l = s.levers;
   Answer a;
-  a.scenario = "state";
+  a.scenario = Scenario::state;
   a.method = "direct";
   a.theta_deg = q.theta_deg;
   a.alpha_b = q.alpha_b;
@@ -325,7 +335,7 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
       a.message = e.what();
       a.source = source_->name();
     }
-    a.scenario = "series";
+    a.scenario = Scenario::series;
     a.t = st.t;
     const bool ok = a.converged;
     out.push_back(std::move(a));

@@ -12,6 +12,8 @@
 namespace elbow::eq {
 
 enum class Method { secant, newton, brent, interp };
+enum class Scenario { forward, inverse, state, series };  // MODEL.md §7
+std::string scenario_name(Scenario scenario);
 Method parse_method(const std::string& name);  // throws InputError naming the value
 std::string method_name(Method method);
 Muscle parse_muscle(const std::string& name);
@@ -66,7 +68,7 @@ struct RootInfo {
 };
 
 struct Answer {
-  std::string scenario;  // forward, inverse, state, series
+  Scenario scenario = Scenario::forward;
   std::string method;
   std::optional<Muscle> muscle;  // inverse only
   std::optional<double> t;       // series only
