@@ -186,8 +186,8 @@ void emit_row(const Answer& a, bool as_json) {
     std::cout << to_json(a).dump() << "\n";
     return;
   }
-  std::printf("%s%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n",
-              a.t ? (std::to_string(*a.t) + ",").c_str() : "", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
+  if (a.t) std::printf("%.9g,", *a.t);  // not std::to_string: its fixed 6 decimals print t = 1e-7 as 0.000000
+  std::printf("%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
               a.moment_Nmm, a.iterations, a.converged ? 1 : 0, a.trusted ? 1 : 0, a.biceps_force_N, a.triceps_force_N,
               a.error_estimate);
 }
@@ -341,7 +341,9 @@ void register_series(CLI::App* solve) {
     for (const auto& a : answers) {
       if (!a.converged) {
         std::fflush(stdout);
-        throw NotConverged("series step t = " + std::to_string(*a.t) + " (" + a.method + "): " + a.message);
+        char t[32];
+        std::snprintf(t, sizeof t, "%.9g", *a.t);
+        throw NotConverged(std::string("series step t = ") + t + " (" + a.method + "): " + a.message);
       }
       emit_row(a, f->json);
     }

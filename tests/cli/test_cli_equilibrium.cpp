@@ -114,6 +114,11 @@ TEST(CliEquilibrium, SeriesReproducesTable5) {
   const CmdResult c = run("solve series --table " + table() + " --input " + in);
   ASSERT_EQ(c.code, 0);
   EXPECT_EQ(c.out.rfind("t,theta_deg,", 0), 0u) << c.out;
+  // t is printed at full precision, not std::to_string's six decimals.
+  const std::string fine = write_file("t_fine.csv", "t,alpha_b,alpha_t,force_N\n1.5e-07,0.8858,0.29,44\n");
+  const CmdResult f = run("solve series --table " + table() + " --input " + fine);
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_NE(f.out.find("\n1.5e-07,57.47"), std::string::npos) << f.out;
 }
 
 TEST(CliEquilibrium, BatchOneLinePerQuery) {
