@@ -72,17 +72,26 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
         primary = solve_nlopt_bracket(f, b->lo, b->hi, ro);
       } else {
         double best_d = std::numeric_limits<double>::infinity();
+        std::string failed;  // a bracket without a root: the list of all equilibria would be incomplete
         for (const auto& b : scan.brackets) {
           RootResult r =
               b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
           if (all_roots) all_roots->push_back(r);
+          if (!r.converged && failed.empty())
+            failed = "the sign change on [" + fmt(b.lo) + ", " + fmt(b.hi) + "] did not reach |M| <= tol (" + r.message +
+                     "), so the list of equilibria would be incomplete";
           const double d = std::abs(r.x - x_start);
           if (r.converged && d < best_d) {
             best_d = d;
             primary = r;
           }
         }
-        if (!primary.converged) primary.message = "no bracketed root reached |M| <= tol";
+        if (!failed.empty()) {
+          primary.converged = false;
+          primary.message = failed;
+        } else if (!primary.converged) {
+          primary.message = "no bracketed root reached |M| <= tol";
+        }
       }
       primary.trusted = primary.trusted && scan.trusted;
       return primary;

@@ -230,5 +230,24 @@ TEST(EngineInterp, EachRootCarriesItsOwnTrustAndTheScanTaintsTheAnswer) {
   for (std::size_t k = 0; k < 7; ++k) EXPECT_EQ(a.roots[k].trusted, k != 4) << a.roots[k].x;
 }
 
+TEST(EngineInterp, ABracketWithoutARootMeansNoCompleteAnswer) {
+  // A NaN hole at the root θ = 80° (B at α_B = 0.5): cells [78°, 82°] are NaN, the scan sees a
+  // spurious sign change on [77°, 78°], and that bracket has no root. Reporting the other six
+  // as "all equilibria" would be false, so the interp answer is not converged.
+  const double F = 30.0;
+  ForceTable t = seven_root_table(F);
+  t.biceps.converged(70, 5) = 0;
+  t.biceps.force_N(70, 5) = std::numeric_limits<double>::quiet_NaN();
+  const Engine e(std::make_shared<TableForceSource>(t));
+  SolveOptions o;
+  o.method = Method::interp;
+  o.theta0_deg = 61.0;
+  o.allow_untrusted = true;
+  const Answer a = e.forward({0.5, 0.0, F}, o);
+  EXPECT_FALSE(a.converged);
+  EXPECT_NE(a.message.find("the sign change on [77, 78]"), std::string::npos) << a.message;
+  EXPECT_NE(a.message.find("list of equilibria would be incomplete"), std::string::npos) << a.message;
+}
+
 }  // namespace
 }  // namespace elbow::eq
