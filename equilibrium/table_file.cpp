@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string_view>
 #include <utility>
@@ -125,9 +126,20 @@ Matrix read_matrix(hid_t file, const std::string& path, hid_t mem_type, const st
 }
 
 // Accepts both variable-length (h5py default) and fixed-length string attributes (MODEL.md §9).
-std::string read_string_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
+// Opens a required attribute holding exactly one value: H5Aread of an array attribute into a
+// single value would write past the buffer.
+Handle open_single_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
   if (H5Aexists(obj, name) <= 0) fail(label, "missing attribute " + where + "@" + name);
   Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) fail(label, "cannot open attribute " + where + "@" + name);
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)
+    fail(label, "attribute " + where + "@" + name + " must hold a single value, not an array");
+  return attr;
+}
+
+std::string read_string_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
+  Handle attr = open_single_attr(obj, name, where, label);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) fail(label, "attribute " + where + "@" + name + " is not a string");
   if (H5Tis_variable_str(type.get()) > 0) {
@@ -153,8 +165,7 @@ std::string read_string_attr(hid_t obj, const char* name, const std::string& whe
 }
 
 double read_number_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
-  if (H5Aexists(obj, name) <= 0) fail(label, "missing attribute " + where + "@" + name);
-  Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Handle attr = open_single_attr(obj, name, where, label);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   const auto cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) fail(label, "attribute " + where + "@" + name + " is not a number");
@@ -210,32 +221,44 @@ class Writer {
            options_.omit_attributes.end();
   }
 
+  // Scalar, or the same value twice under the array_attributes test hook.
+  Handle attr_space() const {
+    const hsize_t two = 2;
+    return options_.array_attributes ? Handle(H5Screate_simple(1, &two, nullptr), H5Sclose)
+                                     : Handle(H5Screate(H5S_SCALAR), H5Sclose);
+  }
+
   void string_attr(hid_t obj, const std::string& where, const char* name, const std::string& value) {
     if (!wanted_attr(where, name)) return;
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle space = attr_space();
     if (options_.fixed_length_strings) {
       H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
       H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
       if (options_.fixed_length_utf8) H5Tset_cset(type.get(), H5T_CSET_UTF8);
       Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
       std::string padded = value.empty() ? std::string(1, '\0') : value;
+      if (options_.array_attributes) padded += padded;
       if (!a.ok() || H5Awrite(a.get(), type.get(), padded.data()) < 0) fail(label_, std::string("cannot write @") + name);
       return;
     }
     H5Tset_size(type.get(), H5T_VARIABLE);
     H5Tset_cset(type.get(), H5T_CSET_UTF8);
     Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    const char* raw = value.c_str();
-    if (!a.ok() || H5Awrite(a.get(), type.get(), &raw) < 0) fail(label_, std::string("cannot write @") + name);
+    const char* raw[2] = {value.c_str(), value.c_str()};
+    if (!a.ok() || H5Awrite(a.get(), type.get(), raw) < 0) fail(label_, std::string("cannot write @") + name);
   }
 
   void number_attr(hid_t obj, const std::string& where, const char* name, hid_t file_type, hid_t mem_type,
                    const void* value) {
     if (!wanted_attr(where, name)) return;
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle space = attr_space();
     Handle a(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!a.ok() || H5Awrite(a.get(), mem_type, value) < 0) fail(label_, std::string("cannot write @") + name);
+    const std::size_t size = H5Tget_size(mem_type);
+    std::vector<unsigned char> twice(2 * size);  // the value, repeated for an array attribute
+    std::memcpy(twice.data(), value, size);
+    std::memcpy(twice.data() + size, value, size);
+    if (!a.ok() || H5Awrite(a.get(), mem_type, twice.data()) < 0) fail(label_, std::string("cannot write @") + name);
   }
 
   void muscle(const std::string& name, const MuscleTable& m) {

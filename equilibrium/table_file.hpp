@@ -60,6 +60,7 @@ struct TableWriteOptions {
   bool fixed_length_utf8 = false;          // with fixed_length_strings: UTF-8 rather than ASCII character set
   std::vector<std::string> omit_datasets;  // HDF5 paths to leave out, e.g. "/triceps/converged"
   std::vector<std::string> omit_attributes;  // "<object>@<name>" to leave out, e.g. "/lever_arms@source"
+  bool array_attributes = false;           // true: every attribute as a 2-element array (reader must refuse)
 };
 
 // Writes to "<path>.tmp-<pid>" and renames it over path, so a reader never sees a partial file.

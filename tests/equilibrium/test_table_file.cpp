@@ -113,6 +113,15 @@ TEST(TableFile, RejectsEachMissingAttribute) {
   }
 }
 
+TEST(TableFile, RejectsArrayAttributes) {
+  // Reading a 2-element attribute into one value would overrun the buffer; it must be refused.
+  TableWriteOptions o;
+  o.array_attributes = true;
+  expect_rejected(write_bad("array_attrs.h5", paper_table(), o), "attribute /@schema must hold a single value");
+  o.fixed_length_strings = true;
+  expect_rejected(write_bad("array_attrs_fixed.h5", paper_table(), o), "attribute /@schema must hold a single value");
+}
+
 TEST(TableFile, RejectsAFileWithoutSchemaAsNotATable) {
   // A foreign HDF5 file, or one whose writer stopped before its last step (the schema attribute).
   TableWriteOptions o;
