@@ -64,7 +64,7 @@ struct RootInfo {
   double moment_Nmm = 0.0;
   double slope = 0.0;   // dM/dx
   bool stable = false;  // forward: dM/dθ < 0, a small flexion creates an extending moment
-  bool trusted = false;
+  bool trusted = false;  // every evaluation of this root's own bracketed solve was trusted
 };
 
 struct Answer {
@@ -94,7 +94,8 @@ class Engine {
   static Engine from_table(const std::string& path, std::optional<std::string> expected_model_sha256 = {});
 
   // Each returns converged = false with a message when the solve fails, and throws
-  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted.
+  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted. An answer is
+  // trusted only if every evaluation of its solve was (start points, iterates, grid scan).
   Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
   Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
   Answer state(const StateQuery& q, const SolveOptions& options) const;
