@@ -120,8 +120,12 @@ json to_json(const Answer& a) {
   if (!a.history.empty()) {
     json h = json::array();
     for (const auto& r : a.history)
-      h.push_back({{"i", r.i}, {solved_key(a), r.x}, {"triceps_force_N", r.triceps_force_N}, {"biceps_force_N", r.biceps_force_N},
-                   {"moment_Nmm", r.moment_Nmm}, {"slope", r.slope}});
+      h.push_back({{"i", r.i},
+                   {solved_key(a), r.x},
+                   {"triceps_force_N", r.triceps_force_N},
+                   {"biceps_force_N", r.biceps_force_N},
+                   {"moment_Nmm", r.moment_Nmm},
+                   {"slope", r.slope}});
     j["history"] = h;
   }
   if (a.method == method_name(Method::interp)) {
@@ -142,8 +146,8 @@ json to_json(const Answer& a) {
 void print_text(const Answer& a) {
   const bool inverse = a.scenario == Scenario::inverse;
   std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n",
-              solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations, a.method.c_str(),
-              a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
+              solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations,
+              a.method.c_str(), a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
   if (!a.history.empty()) {
     std::printf("%3s %12s %14s %14s %14s %14s\n", "i", solved_key(a), "F_T_N", "F_B_N",
                 "M_Nmm", "slope");

@@ -197,7 +197,8 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
 Answer Engine::finish(Answer a, const SolveOptions& options) const {
   a.source = source_->name();
   if (a.converged && !a.trusted && !options.allow_untrusted)
-    throw NotConverged(scenario_name(a.scenario) + " answer at theta = " + fmt(a.theta_deg) + " deg, alpha_b = " + fmt(a.alpha_b) +
+    throw NotConverged(scenario_name(a.scenario) + " answer at theta = " + fmt(a.theta_deg) +
+                       " deg, alpha_b = " + fmt(a.alpha_b) +
                        ", alpha_t = " + fmt(a.alpha_t) +
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
                        "a model hash mismatch); no live model available (use --allow-untrusted to answer anyway)");
@@ -251,7 +252,8 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   require_activation(alpha1, "alpha1");
   const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
   if (o.method == Method::secant && alpha0 == alpha1)
-    throw InputError("alpha1 = " + fmt(alpha1) + " gives alpha0 = |alpha1 - 0.01| = alpha1 (paper eq. 33 needs them to differ)");
+    throw InputError("alpha1 = " + fmt(alpha1) +
+                     " gives alpha0 = |alpha1 - 0.01| = alpha1 (paper eq. 33 needs them to differ)");
 
   const bool solve_b = q.muscle == Muscle::biceps;
   const auto& nodes = source_->alpha_nodes(q.muscle);

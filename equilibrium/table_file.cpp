@@ -301,7 +301,8 @@ void validate_table(const ForceTable& t, const std::string& label) {
   // Sampled lever arms are interpolated, not extrapolated: they must span the force grid.
   if (la.source == "model-geometry" &&
       (la.theta_deg.front() > t.theta_deg.front() || la.theta_deg.back() < t.theta_deg.back()))
-    fail(label, "/lever_arms/theta_deg does not cover /grid/theta_deg (model-geometry lever arms would be extrapolated)");
+    fail(label,
+         "/lever_arms/theta_deg does not cover /grid/theta_deg (model-geometry lever arms would be extrapolated)");
 }
 
 ForceTable read_table(const std::string& path) {
