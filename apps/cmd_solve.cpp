@@ -71,22 +71,43 @@ Engine engine_from(const CommonFlags& f) {
   return Engine::from_table(f.table, hash);
 }
 
+// The key of the solved quantity (and of the history's x column): θ, the inverse's α, or F.
+const char* solved_key(const Answer& a) {
+  switch (a.scenario) {
+    case Scenario::inverse: return "alpha";
+    case Scenario::state: return "force_N";
+    case Scenario::forward:
+    case Scenario::series: return "theta_deg";
+  }
+  return "?";
+}
+
+double solved_value(const Answer& a) {
+  switch (a.scenario) {
+    case Scenario::inverse: return *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
+    case Scenario::state: return a.force_N;
+    case Scenario::forward:
+    case Scenario::series: return a.theta_deg;
+  }
+  return a.theta_deg;
+}
+
 json to_json(const Answer& a) {
   json j;
-  j["scenario"] = a.scenario;
+  j["scenario"] = scenario_name(a.scenario);
   j["method"] = a.method;
   if (a.t) j["t"] = *a.t;
   if (a.muscle) {
     j["muscle"] = muscle_name(*a.muscle);
-    j["alpha"] = *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
+    j["alpha"] = solved_value(a);
   }
   j["theta_deg"] = a.theta_deg;
   j["alpha_b"] = a.alpha_b;
   j["alpha_t"] = a.alpha_t;
   j["force_N"] = a.force_N;
   j["moment_Nmm"] = a.moment_Nmm;
-  j[a.scenario == "inverse" ? "dM_dalpha_Nmm" : (a.scenario == "state" ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] =
-      a.slope;
+  const bool inverse = a.scenario == Scenario::inverse;
+  j[inverse ? "dM_dalpha_Nmm" : (a.scenario == Scenario::state ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] = a.slope;
   j["iterations"] = a.iterations;
   j["converged"] = a.converged;
   j["trusted"] = a.trusted;
@@ -98,20 +119,23 @@ json to_json(const Answer& a) {
   j["error_estimate_moment_Nmm"] = a.error_estimate_moment_Nmm;
   if (!a.history.empty()) {
     json h = json::array();
-    const char* x = a.scenario == "inverse" ? "alpha" : "theta_deg";
     for (const auto& r : a.history)
-      h.push_back({{"i", r.i}, {x, r.x}, {"triceps_force_N", r.triceps_force_N}, {"biceps_force_N", r.biceps_force_N},
-                   {"moment_Nmm", r.moment_Nmm}, {"slope", r.slope}});
+      h.push_back({{"i", r.i},
+                   {solved_key(a), r.x},
+                   {"triceps_force_N", r.triceps_force_N},
+                   {"biceps_force_N", r.biceps_force_N},
+                   {"moment_Nmm", r.moment_Nmm},
+                   {"slope", r.slope}});
     j["history"] = h;
   }
-  if (a.method == "interp") {
+  if (a.method == method_name(Method::interp)) {
     json roots = json::array();
     for (const auto& r : a.roots) {
-      json o = {{a.scenario == "inverse" ? "alpha" : "theta_deg", r.x},
+      json o = {{solved_key(a), r.x},
                 {"moment_Nmm", r.moment_Nmm},
                 {"slope", r.slope},
                 {"trusted", r.trusted}};
-      if (a.scenario != "inverse") o["stable"] = r.stable;
+      if (!inverse) o["stable"] = r.stable;
       roots.push_back(o);
     }
     j["roots"] = roots;
@@ -120,29 +144,26 @@ json to_json(const Answer& a) {
 }
 
 void print_text(const Answer& a) {
-  const char* what = a.scenario == "state" ? "force_N" : (a.scenario == "inverse" ? "alpha" : "theta_deg");
-  const double value = a.scenario == "state"     ? a.force_N
-                       : a.scenario == "inverse" ? (*a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t)
-                                                 : a.theta_deg;
-  std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n", what,
-              value, a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations, a.method.c_str(),
-              a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
+  const bool inverse = a.scenario == Scenario::inverse;
+  std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n",
+              solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations,
+              a.method.c_str(), a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
   if (!a.history.empty()) {
-    std::printf("%3s %12s %14s %14s %14s %14s\n", "i", a.scenario == "inverse" ? "alpha" : "theta_deg", "F_T_N", "F_B_N",
+    std::printf("%3s %12s %14s %14s %14s %14s\n", "i", solved_key(a), "F_T_N", "F_B_N",
                 "M_Nmm", "slope");
     for (const auto& r : a.history)
       std::printf("%3d %12.6f %14.6e %14.6e %14.6e %14.6e\n", r.i, r.x, r.triceps_force_N, r.biceps_force_N,
                   r.moment_Nmm, r.slope);
   }
-  if (a.method == "interp")
+  if (a.method == method_name(Method::interp))
     for (const auto& r : a.roots)
-      std::printf("root %s = %.6f  dM/dx = %.4e  %s%s\n", a.scenario == "inverse" ? "alpha" : "theta_deg", r.x, r.slope,
-                  a.scenario == "inverse" ? "" : (r.stable ? "stable" : "unstable"), r.trusted ? "" : " UNTRUSTED");
+      std::printf("root %s = %.6f  dM/dx = %.4e  %s%s\n", solved_key(a), r.x, r.slope,
+                  inverse ? "" : (r.stable ? "stable" : "unstable"), r.trusted ? "" : " UNTRUSTED");
 }
 
 // Single answer: printed only when converged; otherwise the failure is the (exit 3) error.
 void emit_single(const Answer& a, const CommonFlags& f) {
-  if (!a.converged) throw NotConverged(a.scenario + " (" + a.method + "): " + a.message);
+  if (!a.converged) throw NotConverged(scenario_name(a.scenario) + " (" + a.method + "): " + a.message);
   if (f.json)
     std::cout << to_json(a).dump(2) << "\n";
   else
@@ -169,8 +190,8 @@ void emit_row(const Answer& a, bool as_json) {
     std::cout << to_json(a).dump() << "\n";
     return;
   }
-  std::printf("%s%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n",
-              a.t ? (std::to_string(*a.t) + ",").c_str() : "", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
+  if (a.t) std::printf("%.9g,", *a.t);  // not std::to_string: its fixed 6 decimals print t = 1e-7 as 0.000000
+  std::printf("%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
               a.moment_Nmm, a.iterations, a.converged ? 1 : 0, a.trusted ? 1 : 0, a.biceps_force_N, a.triceps_force_N,
               a.error_estimate);
 }
@@ -193,7 +214,7 @@ void run_batch(const CsvTable& csv, bool as_json, Solve&& solve) {
         emit_row(a, as_json);
       else {
         ++tally.not_converged;
-        emit_failure(r, a.scenario + " (" + a.method + "): " + a.message, as_json);
+        emit_failure(r, scenario_name(a.scenario) + " (" + a.method + "): " + a.message, as_json);
       }
     } catch (const InputError& e) {
       ++tally.bad_input;
@@ -267,8 +288,14 @@ void register_inverse(CLI::App* solve) {
   auto* at = cmd->add_option("--alpha-t", *alpha_t, "triceps activation (when solving biceps)");
   auto* fo = cmd->add_option("--force", *force, "external force F, N");
   auto* bo = cmd->add_option("--batch", *batch, "CSV with columns theta_deg, alpha_t|alpha_b (the other), force_N");
+  for (auto* single : {th, ab, at, fo}) single->excludes(bo);
   cmd->callback([=] {
     const Muscle m = parse_muscle(*muscle);
+    // The solved muscle's own activation is the unknown: a value for it would be silently ignored.
+    const auto* solved = m == Muscle::biceps ? ab : at;
+    if (solved->count())
+      throw InputError(std::string(solved->get_name()) + " is what --muscle " + *muscle + " solves for; give the other "
+                       "muscle's activation (and --alpha1 for the start)");
     const Engine engine = engine_from(*f);
     const SolveOptions o = options_from(*f);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
@@ -318,7 +345,9 @@ void register_series(CLI::App* solve) {
     for (const auto& a : answers) {
       if (!a.converged) {
         std::fflush(stdout);
-        throw NotConverged("series step t = " + std::to_string(*a.t) + " (" + a.method + "): " + a.message);
+        char t[32];
+        std::snprintf(t, sizeof t, "%.9g", *a.t);
+        throw NotConverged(std::string("series step t = ") + t + " (" + a.method + "): " + a.message);
       }
       emit_row(a, f->json);
     }

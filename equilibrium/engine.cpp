@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "equilibrium/root_solvers.hpp"
@@ -51,6 +52,8 @@ const Bracket* nearest_bracket(const std::vector<Bracket>& bs, double x) {
 }
 
 // Runs the chosen method on one scalar unknown in [lo, hi]; interp also collects every root.
+// The result is trusted only if every evaluation was, the scan's included: a bracket found
+// (or a root missed) on untrusted data is as unreliable as an untrusted final point.
 RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_start, const std::vector<double>& nodes,
                       const RootOptions& ro, std::vector<RootResult>* all_roots) {
   switch (method) {
@@ -60,30 +63,74 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
       return solve_newton(f, x_start, ro);
     case Method::brent:
     case Method::interp: {
-      const auto brackets = scan_sign_changes(f, nodes, ro.lo, ro.hi);
-      RootResult none;
-      none.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
-      if (brackets.empty()) return none;
-      if (method == Method::brent) {
-        const Bracket* b = nearest_bracket(brackets, x_start);
-        return solve_nlopt_bracket(f, b->lo, b->hi, ro);
-      }
+      const SignChangeScan scan = scan_sign_changes(f, nodes, ro.lo, ro.hi);
       RootResult primary;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (const auto& b : brackets) {
-        RootResult r = b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
-        if (all_roots) all_roots->push_back(r);
-        const double d = std::abs(r.x - x_start);
-        if (r.converged && d < best_d) {
-          best_d = d;
-          primary = r;
+      if (scan.brackets.empty()) {
+        primary.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
+      } else if (method == Method::brent) {
+        const Bracket* b = nearest_bracket(scan.brackets, x_start);
+        primary = solve_nlopt_bracket(f, b->lo, b->hi, ro);
+      } else {
+        double best_d = std::numeric_limits<double>::infinity();
+        std::string failed;  // a bracket without a root: the list of all equilibria would be incomplete
+        for (const auto& b : scan.brackets) {
+          RootResult r =
+              b.lo == b.hi ? solve_newton(f, b.lo, ro) : solve_newton(f, 0.5 * (b.lo + b.hi), ro, b.lo, b.hi);
+          if (all_roots) all_roots->push_back(r);
+          if (!r.converged && failed.empty())
+            failed = "the sign change on [" + fmt(b.lo) + ", " + fmt(b.hi) + "] did not reach |M| <= tol (" + r.message +
+                     "), so the list of equilibria would be incomplete";
+          const double d = std::abs(r.x - x_start);
+          if (r.converged && d < best_d) {
+            best_d = d;
+            primary = r;
+          }
+        }
+        if (!failed.empty()) {
+          primary.converged = false;
+          primary.message = failed;
+        } else if (!primary.converged) {
+          primary.message = "no bracketed root reached |M| <= tol";
         }
       }
-      if (!primary.converged) primary.message = "no bracketed root reached |M| <= tol";
+      primary.trusted = primary.trusted && scan.trusted;
       return primary;
     }
   }
   return {};
+}
+
+// Copies what the engine knows at the answer's state: M, forces, lever arms, trust, error of M.
+void record_state(Answer& a, const Engine::MomentState& m) {
+  a.moment_Nmm = m.moment_Nmm;
+  a.biceps_force_N = m.forces.biceps.value;
+  a.triceps_force_N = m.forces.triceps.value;
+  a.biceps_lever_mm = m.forces.levers.biceps_mm;
+  a.triceps_lever_mm = m.forces.levers.triceps_mm;
+  a.force_lever_mm = m.forces.levers.force_mm;
+  a.trusted = m.forces.trusted();
+  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+}
+
+// Fills a solved answer from the root finder's result r and the state m at r.x; a.slope must
+// already hold dM/dx there. state_at(x) gives the forces of each history row.
+template <typename StateAt>
+void record_solve(Answer& a, const SolveOptions& o, const RootResult& r, const Engine::MomentState& m,
+                  const StateAt& state_at) {
+  a.method = method_name(o.method);
+  a.iterations = r.iterations;
+  // Checked again at the reported state, so no solver's bookkeeping can pass off |M| > tol.
+  a.converged = r.converged && std::abs(m.moment_Nmm) <= o.tol_Nmm;  // paper eq. 34
+  a.message = r.converged && !a.converged ? "|M| = " + fmt(std::abs(m.moment_Nmm)) + " N*mm > tol at the reported point"
+                                          : r.message;
+  record_state(a, m);
+  a.trusted = a.trusted && r.trusted;  // untrusted if any evaluation of the solve was, not only the last
+  a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δx ≈ δM / |dM/dx|
+  int i = 0;
+  for (const auto& h : r.history) {
+    const auto s = state_at(h.x).forces;
+    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
+  }
 }
 
 }  // namespace
@@ -102,6 +149,16 @@ std::string method_name(Method m) {
     case Method::newton: return "newton";
     case Method::brent: return "brent";
     case Method::interp: return "interp";
+  }
+  return "?";
+}
+
+std::string scenario_name(Scenario s) {
+  switch (s) {
+    case Scenario::forward: return "forward";
+    case Scenario::inverse: return "inverse";
+    case Scenario::state: return "state";
+    case Scenario::series: return "series";
   }
   return "?";
 }
@@ -140,7 +197,8 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
 Answer Engine::finish(Answer a, const SolveOptions& options) const {
   a.source = source_->name();
   if (a.converged && !a.trusted && !options.allow_untrusted)
-    throw NotConverged(a.scenario + " answer at theta = " + fmt(a.theta_deg) + " deg, alpha_b = " + fmt(a.alpha_b) +
+    throw NotConverged(scenario_name(a.scenario) + " answer at theta = " + fmt(a.theta_deg) +
+                       " deg, alpha_b = " + fmt(a.alpha_b) +
                        ", alpha_t = " + fmt(a.alpha_t) +
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
                        "a model hash mismatch); no live model available (use --allow-untrusted to answer anyway)");
@@ -161,9 +219,10 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const auto& nodes = source_->theta_nodes();
   RootOptions ro{o.tol_Nmm, std::max(kThetaMin_deg, nodes.front()), std::min(kThetaMax_deg, nodes.back()),
                  o.max_iterations, o.history};
+  const auto state_at = [&](double th) { return moment(th, q.alpha_b, q.alpha_t, q.force_N); };
   const ProbeFn f = [&](double th) {
-    const auto m = moment(th, q.alpha_b, q.alpha_t, q.force_N);
-    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg};
+    const auto m = state_at(th);
+    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
@@ -171,36 +230,16 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const RootResult r = run_method(o.method, f, theta0, start, nodes, ro, &roots);
 
   Answer a;
-  a.scenario = "forward";
-  a.method = method_name(o.method);
+  a.scenario = Scenario::forward;
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
   a.theta_deg = r.x;
-  a.iterations = r.iterations;
-  a.converged = r.converged;
-  a.message = r.message;
-  const auto m = moment(r.x, q.alpha_b, q.alpha_t, q.force_N);
-  a.moment_Nmm = m.moment_Nmm;
+  const auto m = state_at(r.x);
   a.slope = m.dM_dtheta_per_deg;
-  a.biceps_force_N = m.forces.biceps.value;
-  a.triceps_force_N = m.forces.triceps.value;
-  a.biceps_lever_mm = m.forces.levers.biceps_mm;
-  a.triceps_lever_mm = m.forces.levers.triceps_mm;
-  a.force_lever_mm = m.forces.levers.force_mm;
-  a.trusted = m.forces.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
-  a.error_estimate = m.error_estimate_Nmm / std::abs(m.dM_dtheta_per_deg);  // δθ ≈ δM / |dM/dθ|
-  int i = 0;
-  for (const auto& h : r.history) {
-    const auto s = source_->evaluate(h.x, q.alpha_b, q.alpha_t);
-    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
-  }
-  for (const auto& rr : roots) {
-    if (!rr.converged) continue;
-    const auto s = source_->evaluate(rr.x, q.alpha_b, q.alpha_t);
-    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, s.trusted()});
-  }
+  record_solve(a, o, r, m, state_at);
+  for (const auto& rr : roots)
+    if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
   return finish(std::move(a), o);
 }
 
@@ -212,52 +251,36 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   const double alpha1 = o.alpha1.value_or(0.5);
   require_activation(alpha1, "alpha1");
   const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
+  if (o.method == Method::secant && alpha0 == alpha1)
+    throw InputError("alpha1 = " + fmt(alpha1) +
+                     " gives alpha0 = |alpha1 - 0.01| = alpha1 (paper eq. 33 needs them to differ)");
 
   const bool solve_b = q.muscle == Muscle::biceps;
   const auto& nodes = source_->alpha_nodes(q.muscle);
   RootOptions ro{o.tol_Nmm, std::max(0.0, nodes.front()), std::min(1.0, nodes.back()), o.max_iterations, o.history};
-  auto state_at = [&](double alpha) {
+  const auto state_at = [&](double alpha) {
     return solve_b ? moment(q.theta_deg, alpha, q.alpha_other, q.force_N)
                    : moment(q.theta_deg, q.alpha_other, alpha, q.force_N);
   };
   const ProbeFn f = [&](double alpha) {
     const auto m = state_at(alpha);
-    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t};
+    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots);
 
   Answer a;
-  a.scenario = "inverse";
-  a.method = method_name(o.method);
+  a.scenario = Scenario::inverse;
   a.muscle = q.muscle;
   a.theta_deg = q.theta_deg;
   a.force_N = q.force_N;
   (solve_b ? a.alpha_b : a.alpha_t) = r.x;
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
-  a.iterations = r.iterations;
-  a.converged = r.converged;
-  a.message = r.message;
   const auto m = state_at(r.x);
-  a.moment_Nmm = m.moment_Nmm;
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
-  a.biceps_force_N = m.forces.biceps.value;
-  a.triceps_force_N = m.forces.triceps.value;
-  a.biceps_lever_mm = m.forces.levers.biceps_mm;
-  a.triceps_lever_mm = m.forces.levers.triceps_mm;
-  a.force_lever_mm = m.forces.levers.force_mm;
-  a.trusted = m.forces.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
-  a.error_estimate = m.error_estimate_Nmm / std::abs(a.slope);  // δα ≈ δM / |dM/dα|
-  int i = 0;
-  for (const auto& h : r.history) {
-    const auto s = state_at(h.x).forces;
-    a.history.push_back({++i, h.x, s.triceps.value, s.biceps.value, h.moment_Nmm, h.slope});
-  }
-  for (const auto& rr : roots) {
-    if (!rr.converged) continue;
-    a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, state_at(rr.x).forces.trusted()});
-  }
+  record_solve(a, o, r, m, state_at);
+  for (const auto& rr : roots)
+    if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
   return finish(std::move(a), o);
 }
 
@@ -268,29 +291,35 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   const auto s = source_->evaluate(q.theta_deg, q.alpha_b, q.alpha_t);
   const auto& l = s.levers;
   Answer a;
-  a.scenario = "state";
+  a.scenario = Scenario::state;
   a.method = "direct";
   a.theta_deg = q.theta_deg;
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = -(s.biceps.value * l.biceps_mm + s.triceps.value * l.triceps_mm) / l.force_mm;  // paper eq. 35
   const auto m = moment(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N);
-  a.moment_Nmm = m.moment_Nmm;
+  record_state(a, m);
   a.slope = l.force_mm;  // dM/dF
-  a.biceps_force_N = s.biceps.value;
-  a.triceps_force_N = s.triceps.value;
-  a.biceps_lever_mm = l.biceps_mm;
-  a.triceps_lever_mm = l.triceps_mm;
-  a.force_lever_mm = l.force_mm;
   a.iterations = 0;
-  a.converged = true;
-  a.trusted = s.trusted();
-  a.error_estimate_moment_Nmm = m.error_estimate_Nmm;
+  // A NaN hole in the stencil gives a NaN force: never an answer, even with allow_untrusted.
+  a.converged = std::isfinite(a.force_N);
+  if (!a.converged) a.message = "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
   return finish(std::move(a), o);
 }
 
 std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+  // All steps are checked before any is solved, so a bad row is reported with its t and no work is wasted.
+  for (const auto& st : steps) {
+    try {
+      require_finite(st.t, "t");
+      require_activation(st.alpha_b, "alpha_b");
+      require_activation(st.alpha_t, "alpha_t");
+      require_finite(st.force_N, "force_N");
+    } catch (const InputError& e) {
+      throw InputError("series step t = " + fmt(st.t) + ": " + e.what());
+    }
+  }
   std::vector<Answer> out;
   SolveOptions o = options;
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -317,7 +346,7 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
       a.message = e.what();
       a.source = source_->name();
     }
-    a.scenario = "series";
+    a.scenario = Scenario::series;
     a.t = st.t;
     const bool ok = a.converged;
     out.push_back(std::move(a));

@@ -12,6 +12,8 @@
 namespace elbow::eq {
 
 enum class Method { secant, newton, brent, interp };
+enum class Scenario { forward, inverse, state, series };  // MODEL.md §7
+std::string scenario_name(Scenario scenario);
 Method parse_method(const std::string& name);  // throws InputError naming the value
 std::string method_name(Method method);
 Muscle parse_muscle(const std::string& name);
@@ -62,11 +64,11 @@ struct RootInfo {
   double moment_Nmm = 0.0;
   double slope = 0.0;   // dM/dx
   bool stable = false;  // forward: dM/dθ < 0, a small flexion creates an extending moment
-  bool trusted = false;
+  bool trusted = false;  // every evaluation of this root's own bracketed solve was trusted
 };
 
 struct Answer {
-  std::string scenario;  // forward, inverse, state, series
+  Scenario scenario = Scenario::forward;
   std::string method;
   std::optional<Muscle> muscle;  // inverse only
   std::optional<double> t;       // series only
@@ -92,7 +94,8 @@ class Engine {
   static Engine from_table(const std::string& path, std::optional<std::string> expected_model_sha256 = {});
 
   // Each returns converged = false with a message when the solve fails, and throws
-  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted.
+  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted. An answer is
+  // trusted only if every evaluation of its solve was (start points, iterates, grid scan).
   Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
   Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
   Answer state(const StateQuery& q, const SolveOptions& options) const;

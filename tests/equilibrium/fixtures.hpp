@@ -1,13 +1,11 @@
 #pragma once
 // Shared test inputs: the paper's force tables (tests/data) and scratch file paths.
-#include <filesystem>
 #include <memory>
 #include <string>
 
-#include <unistd.h>
-
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
+#include "tests/scratch_dir.hpp"
 
 namespace elbow::eq::testing {
 
@@ -20,11 +18,10 @@ inline const ForceTable& paper_table() {
 
 inline Engine paper_engine() { return Engine(std::make_shared<TableForceSource>(paper_table())); }
 
-// A per-process scratch directory, so parallel ctest runs do not collide.
+// Scratch file paths in a directory removed when the test process exits.
 inline std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("elbow_eq_tests_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  static const elbow::testing::ScratchDir dir("elbow_eq_tests_");
+  return dir.file(name);
 }
 
 }  // namespace elbow::eq::testing

@@ -198,6 +198,30 @@ TEST(EnginePaper, RejectsBadInput) {
   EXPECT_THROW(parse_method("bisect"), InputError);
 }
 
+TEST(EnginePaper, SecantStartsThatCoincideAreBadInput) {
+  const Engine e = paper_engine();
+  SolveOptions o = opts(Method::secant);
+  o.alpha1 = 0.005;  // α⁽⁰⁾ = |0.005 − 0.01| = α⁽¹⁾: eq. 33's quotient is 0/0
+  EXPECT_THROW(e.inverse({Muscle::triceps, 70.0, 0.8858, 22.0}, o), InputError);
+  o.alpha1 = 0.2;
+  EXPECT_NO_THROW(e.inverse({Muscle::triceps, 70.0, 0.8858, 22.0}, o));
+  SolveOptions f = opts(Method::secant);
+  f.theta0_deg = 61.0;
+  f.theta1_deg = 61.0;
+  EXPECT_THROW(e.forward({0.8858, 0.29, 22.0}, f), InputError);
+}
+
+TEST(EnginePaper, SeriesRejectsABadStepBeforeSolvingAndNamesIt) {
+  const Engine e = paper_engine();
+  try {
+    e.series({{1, 0.8858, 0.29, 44}, {2, 0.32, 0.29, 44}, {3, 1.65, 0.29, 44}}, {});
+    FAIL() << "a step with alpha_b = 1.65 was accepted";
+  } catch (const InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("series step t = 3: alpha_b = 1.65 is outside [0, 1]"), std::string::npos)
+        << ex.what();
+  }
+}
+
 TEST(EnginePaper, NoEquilibriumInRangeIsNotConverged) {
   const Engine e = paper_engine();
   // A huge flexing force pins every method at the bound: never reported as a result.
