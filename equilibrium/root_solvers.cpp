@@ -1,11 +1,11 @@
 #include "equilibrium/root_solvers.hpp"
 
-#include <nlopt.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+
+#include "equilibrium/nlopt_minimizer.hpp"
 
 namespace elbow::eq {
 namespace {
@@ -20,30 +20,6 @@ Probe probe(const ProbeFn& f, double x, RootResult& r) {
   const Probe p = f(x);
   r.trusted = r.trusted && p.trusted;
   return p;
-}
-
-struct Context {
-  const ProbeFn* f;
-  const RootOptions* opt;
-  RootResult* result;
-  double best_abs = std::numeric_limits<double>::infinity();
-};
-
-// Objective M(x)²: its minimum on a sign-change bracket is the root, where it is 0.
-double objective(unsigned n, const double* x, double* grad, void* data) {
-  auto& c = *static_cast<Context*>(data);
-  auto& r = *c.result;
-  const Probe p = probe(*c.f, x[0], r);
-  if (grad && n == 1) grad[0] = 2.0 * p.moment_Nmm * p.slope;  // d(M²)/dx
-  ++r.iterations;
-  record(r, *c.opt, x[0], p.moment_Nmm, p.slope);
-  if (std::abs(p.moment_Nmm) < c.best_abs) {
-    c.best_abs = std::abs(p.moment_Nmm);
-    r.x = x[0];
-    r.moment_Nmm = p.moment_Nmm;
-    r.slope = p.slope;
-  }
-  return p.moment_Nmm * p.moment_Nmm;
 }
 
 }  // namespace
@@ -167,26 +143,31 @@ RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootO
   // must not leave the zero-initialised M looking like |M| <= tol.
   r.x = 0.5 * (a + b);
   r.moment_Nmm = std::numeric_limits<double>::quiet_NaN();
-  Context ctx{&f, &opt, &r};
-  nlopt_opt o = nlopt_create(NLOPT_LN_BOBYQA, 1);
+  double best_abs = std::numeric_limits<double>::infinity();
+  // Objective M(x)²: its minimum on a sign-change bracket is the root, where it is 0.
+  const Objective m_squared = [&](const std::vector<double>& x) {
+    const Probe p = probe(f, x[0], r);
+    ++r.iterations;
+    record(r, opt, x[0], p.moment_Nmm, p.slope);
+    if (std::abs(p.moment_Nmm) < best_abs) {
+      best_abs = std::abs(p.moment_Nmm);
+      r.x = x[0];
+      r.moment_Nmm = p.moment_Nmm;
+      r.slope = p.slope;
+    }
+    return p.moment_Nmm * p.moment_Nmm;
+  };
   const double lo = std::min(a, b), hi = std::max(a, b);
-  nlopt_set_lower_bounds(o, &lo);
-  nlopt_set_upper_bounds(o, &hi);
-  nlopt_set_min_objective(o, objective, &ctx);
-  nlopt_set_stopval(o, opt.tol_Nmm * opt.tol_Nmm);  // stop as soon as |M| ≤ ε (paper eq. 34)
-  nlopt_set_xtol_abs1(o, 0.0);
-  nlopt_set_xtol_rel(o, 1e-15);
-  nlopt_set_ftol_abs(o, 0.0);
-  nlopt_set_maxeval(o, opt.max_iterations);
-  const double step = 0.25 * (hi - lo);
-  nlopt_set_initial_step(o, &step);
-  double x = 0.5 * (lo + hi);
-  double fmin = 0.0;
-  const nlopt_result status = nlopt_optimize(o, &x, &fmin);
-  nlopt_destroy(o);
+  MinimizerOptions mo;
+  mo.algorithm = MinimizerAlgorithm::bobyqa;
+  mo.stopval = opt.tol_Nmm * opt.tol_Nmm;  // stop as soon as |M| ≤ ε (paper eq. 34)
+  mo.xtol_rel = 1e-15;
+  mo.max_evaluations = opt.max_iterations;
+  mo.initial_step = {0.25 * (hi - lo)};
+  const MinimizerResult m = minimize_bounded(m_squared, {0.5 * (lo + hi)}, {lo}, {hi}, mo);
   r.converged = std::abs(r.moment_Nmm) <= opt.tol_Nmm;
   if (!r.converged)
-    r.message = "NLopt BOBYQA stopped (status " + std::to_string(static_cast<int>(status)) + ") at |M| = " +
+    r.message = "NLopt BOBYQA stopped (" + m.status + ") at |M| = " +
                 std::to_string(std::abs(r.moment_Nmm)) + " N·mm > tol";
   return r;
 }
