@@ -1,5 +1,8 @@
 #include "fe_core/mixed_element.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace elbow::fe {
 namespace {
 

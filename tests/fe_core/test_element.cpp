@@ -27,6 +27,13 @@ Mat27x3 distorted_element(std::mt19937& rng, double size_mm, double jitter_mm) {
   return X;
 }
 
+// Tissue with the same reference fibre direction at every Gauss point.
+ElementTissue uniform_tissue(const Vec3& a0) {
+  ElementTissue tissue;
+  for (auto& a : tissue.fibre) a = a0;
+  return tissue;
+}
+
 }  // namespace
 
 TEST(Hex27Basis, PartitionOfUnityKroneckerAndGradients) {
@@ -143,8 +150,7 @@ TEST(MixedElement, TangentMatchesFiniteDifferences) {
 TEST(MixedElement, ResidualVanishesForUndeformedPassiveState) {
   std::mt19937 rng(5);
   const MuscleLaw law(MuscleParams::biceps(), 0.0);
-  ElementTissue tissue;
-  for (auto& a : tissue.fibre) a = Vec3(0, 0, 1);
+  const ElementTissue tissue = uniform_tissue(Vec3(0, 0, 1));
   const Mat27x3 X = distorted_element(rng, 3.0, 0.25);
   ElementVector R;
   mixed_element(law, tissue, X, X, Vec8::Zero(), R, nullptr);
@@ -154,8 +160,7 @@ TEST(MixedElement, ResidualVanishesForUndeformedPassiveState) {
 TEST(MixedElement, InvertedElementIsReportedInvalid) {
   std::mt19937 rng(9);
   const MuscleLaw law(MuscleParams::biceps(), 0.0);
-  ElementTissue tissue;
-  for (auto& a : tissue.fibre) a = Vec3(1, 0, 0);
+  const ElementTissue tissue = uniform_tissue(Vec3(1, 0, 0));
   const Mat27x3 X = distorted_element(rng, 3.0, 0.0);
   Mat27x3 x = X;
   x.col(0) *= -1.0;  // mirror: det F = −1
