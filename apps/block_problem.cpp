@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "fe_core/errors.hpp"
 
@@ -9,8 +10,12 @@ namespace elbow::app {
 
 BlockResult solve_block(const std::string& muscle, double stretch, double alpha, const std::array<int, 3>& cells) {
   if (muscle != "biceps" && muscle != "triceps") throw InputError("--muscle must be biceps or triceps, got '" + muscle + "'");
-  if (!std::isfinite(stretch) || stretch < 0.5 || stretch > 2.0)
-    throw InputError("--stretch must be a number in [0.5, 2], got " + std::to_string(stretch));
+  if (!std::isfinite(stretch) || stretch < 0.5 || stretch > 2.0) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "--stretch must be a number in [0.5, 2], got " << stretch;  // the value as given, not rounded to 6 digits
+    throw InputError(os.str());
+  }
   for (int c : cells)
     if (c < 1 || c > 16) throw InputError("--cells entries must be integers in [1, 16]");
   const fe::MuscleParams params = muscle == "biceps" ? fe::MuscleParams::biceps() : fe::MuscleParams::triceps();

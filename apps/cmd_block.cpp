@@ -1,9 +1,9 @@
 // `elbow block`: one muscle block stretched along its fibres, solved by the full FE core
 // (hex27/Q1 mixed elements, Newton, UMFPACK) and compared with the uniaxial 3D law.
-#include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
