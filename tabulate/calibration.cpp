@@ -1,6 +1,7 @@
 #include "tabulate/calibration.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <regex>
 #include <sstream>
@@ -91,6 +92,11 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
     }
     const double ds = (c.mean_stretch_all - target_stretch) / target_stretch;
     const double f = c.rms_relative * c.rms_relative + options.stretch_weight * ds * ds;
+    // Progress for long runs: one line per objective evaluation on stderr.
+    std::fprintf(stderr, "calibrate %s: lambda_pre %.4f section %.4f tendon %.4f -> RMS %.1f %%, max %.1f %%, "
+                 "mean stretch %.4f, %d failed, f = %.5g (%.0f s)\n",
+                 muscle.c_str(), k.lambda_pre, k.section_scale, k.tendon_scale, 100 * c.rms_relative,
+                 100 * c.max_relative, c.mean_stretch_all, c.n_failed, f, c.wall_s);
     if (f < best) {
       best = f;
       r.best = k;
