@@ -1,5 +1,7 @@
 #include "fe_core/static_solver.hpp"
 
+#include "fe_core/gmres.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -141,15 +143,15 @@ NewtonReport StaticSolver::newton() {
       return rep;
     }
 
-    if (!lu_.factorize(assembler_->matrix())) {
-      rep.failure = "singular tangent";
-      return rep;
-    }
     for (int i = 0; i < dofs_->n_dofs(); ++i) {
       const int f = dofs_->free_index(i);
       if (f >= 0) rhs[f] = -R_[i];
     }
-    const Eigen::VectorXd dU = lu_.solve(rhs);
+    Eigen::VectorXd dU;
+    if (!solve_tangent(rhs, dU)) {
+      rep.failure = "singular tangent";
+      return rep;
+    }
     double du_max = 0.0;
     for (int i : free_u_) du_max = std::max(du_max, std::abs(dU[dofs_->free_index(i)]));
     rep.last_update_mm = du_max;
@@ -193,17 +195,37 @@ NewtonReport StaticSolver::newton() {
   }
 }
 
+bool StaticSolver::solve_tangent(const Eigen::VectorXd& rhs, Eigen::VectorXd& dU) {
+  const SparseMatrix& K = assembler_->matrix();
+  // A few Krylov steps preconditioned by an earlier LU of a nearby tangent are cheaper than
+  // a new factorisation; the tight tolerance keeps the step as good as a direct solve.
+  if (options_.reuse_factorization && factor_valid_) {
+    const GmresResult g = gmres(K, rhs, [this](const Eigen::VectorXd& v) { return lu_.solve(v); },
+                                options_.krylov_rel_tol, options_.krylov_max_iterations);
+    if (g.converged) {
+      ++n_krylov_solves_;
+      dU = g.x;
+      return true;
+    }
+  }
+  factor_valid_ = lu_.factorize(K);
+  if (!factor_valid_) return false;
+  dU = lu_.solve(rhs);
+  return true;
+}
+
 bool StaticSolver::predictor(const Eigen::VectorXd& dU_constrained) {
   Eigen::VectorXd coupling;
   const AssemblyStatus s = assembler_->assemble(law_, U_, R_, true, &dU_constrained, &coupling);
-  if (!s.valid || !lu_.factorize(assembler_->matrix())) return false;
+  if (!s.valid) return false;
   // K_ff ΔU_f = −(R_f + K_fc ΔU_c): Newton's first step taken at the old state.
   Eigen::VectorXd rhs(dofs_->n_free());
   for (int i = 0; i < dofs_->n_dofs(); ++i) {
     const int f = dofs_->free_index(i);
     if (f >= 0) rhs[f] = -R_[i] - coupling[f];
   }
-  const Eigen::VectorXd dU = lu_.solve(rhs);
+  Eigen::VectorXd dU;
+  if (!solve_tangent(rhs, dU)) return false;
   for (int i = 0; i < dofs_->n_dofs(); ++i) {
     const int f = dofs_->free_index(i);
     U_[i] += f >= 0 ? dU[f] : dU_constrained[i];

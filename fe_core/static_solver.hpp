@@ -52,6 +52,11 @@ struct NewtonOptions {
   double initial_step = 1.0;           // fraction of the path tried first
   double max_step = 1.0;
   bool tangent_predictor = true;       // linearised response to the boundary increment
+  // Solve each Newton system by GMRES preconditioned with the last LU factors while that
+  // converges in krylov_max_iterations to krylov_rel_tol; refactorise otherwise.
+  bool reuse_factorization = true;
+  int krylov_max_iterations = 12;
+  double krylov_rel_tol = 1e-12;
 };
 
 struct NewtonReport {
@@ -102,6 +107,7 @@ class StaticSolver {
   const Eigen::VectorXd& residual() const { return R_; }
   const DofMap& dofs() const { return *dofs_; }
   int n_nonzeros() const { return assembler_->n_nonzeros(); }
+  int n_krylov_solves() const { return n_krylov_solves_; }  // Newton systems solved without a new factorisation
   double reference_volume_mm3() const { return V_ref_; }
   const NewtonOptions& options() const { return options_; }
   NewtonOptions& options() { return options_; }
@@ -123,6 +129,7 @@ class StaticSolver {
 
  private:
   bool predictor(const Eigen::VectorXd& dU_constrained);
+  bool solve_tangent(const Eigen::VectorXd& rhs, Eigen::VectorXd& dU);
   double merit(double r_u, double r_p) const;
 
   Mesh mesh_;
@@ -132,6 +139,8 @@ class StaticSolver {
   std::unique_ptr<DofMap> dofs_;
   std::unique_ptr<Assembler> assembler_;
   SparseLuSolver lu_;
+  bool factor_valid_ = false;  // lu_ holds the factors of some earlier tangent
+  int n_krylov_solves_ = 0;
   Eigen::VectorXd U_, R_;
   std::vector<int> free_u_, free_p_;  // global ids of free displacement / pressure DoFs
   ContactSet contact_;

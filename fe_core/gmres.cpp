@@ -1,0 +1,62 @@
+#include "fe_core/gmres.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace elbow::fe {
+
+GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearOperator& apply_M_inverse,
+                  double rel_tol, int max_iterations) {
+  GmresResult r;
+  const double b_norm = b.norm();
+  r.x = Eigen::VectorXd::Zero(b.size());
+  if (b_norm == 0.0) {
+    r.converged = true;
+    return r;
+  }
+  const int m = max_iterations;
+  Eigen::MatrixXd V(b.size(), m + 1);        // Arnoldi basis
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m + 1, m);
+  Eigen::VectorXd cs = Eigen::VectorXd::Zero(m), sn = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(m + 1);
+  V.col(0) = b / b_norm;
+  g[0] = b_norm;
+  int k = 0;
+  for (; k < m; ++k) {
+    // Arnoldi with modified Gram–Schmidt on A M⁻¹ v_k.
+    Eigen::VectorXd w = A * apply_M_inverse(V.col(k));
+    for (int i = 0; i <= k; ++i) {
+      H(i, k) = V.col(i).dot(w);
+      w -= H(i, k) * V.col(i);
+    }
+    H(k + 1, k) = w.norm();
+    const bool breakdown = !(H(k + 1, k) > 0.0);  // the Krylov space is invariant: x is exact
+    if (!breakdown) V.col(k + 1) = w / H(k + 1, k);
+    // Apply the previous Givens rotations, then one that zeroes H(k+1, k).
+    for (int i = 0; i < k; ++i) {
+      const double t = cs[i] * H(i, k) + sn[i] * H(i + 1, k);
+      H(i + 1, k) = -sn[i] * H(i, k) + cs[i] * H(i + 1, k);
+      H(i, k) = t;
+    }
+    const double rho = std::hypot(H(k, k), H(k + 1, k));
+    cs[k] = H(k, k) / rho;
+    sn[k] = H(k + 1, k) / rho;
+    H(k, k) = rho;
+    H(k + 1, k) = 0.0;
+    g[k + 1] = -sn[k] * g[k];
+    g[k] = cs[k] * g[k];
+    if (std::abs(g[k + 1]) <= rel_tol * b_norm || breakdown) {
+      ++k;
+      break;
+    }
+  }
+  r.iterations = k;
+  // x = M⁻¹ V y with H y = g (upper triangular after the rotations).
+  const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
+  r.x = apply_M_inverse(V.leftCols(k) * y);
+  r.relative_residual = (b - A * r.x).norm() / b_norm;
+  r.converged = r.relative_residual <= rel_tol;
+  return r;
+}
+
+}  // namespace elbow::fe
