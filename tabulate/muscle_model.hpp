@@ -21,6 +21,9 @@ struct MuscleState {
   Vec3 reaction_N = Vec3::Zero();  // force the muscle exerts on the forearm (−Σ insertion reactions)
   double force_N = 0.0;            // its norm: the paper's muscle force
   double hinge_moment_Nmm = 0.0;   // moment of that force system about +e_x (positive = flexion)
+  // MODEL.md §5 contact outputs; zero until the FE core has muscle–humerus contact.
+  double contact_force_N = 0.0;            // norm of the resultant contact force
+  double contact_normal_integral_N = 0.0;  // ∫ |t| over the muscle surface
   double mean_fibre_stretch_all = 0.0;     // volume-weighted over every Gauss point
   double mean_fibre_stretch_muscle = 0.0;  // over muscle tissue only (γ^M = 1, γ^ST = 0)
   std::vector<float> fibre_stretch;        // [n_elements × 27]
