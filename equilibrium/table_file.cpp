@@ -2,6 +2,7 @@
 #include "equilibrium/table_file.hpp"
 
 #include <hdf5.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -72,6 +73,24 @@ void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& 
       if (m.converged(i, j) > 1)
         fail(label, "/" + muscle + "/converged[" + std::to_string(i) + "," + std::to_string(j) + "] is not 0 or 1");
     }
+  auto optional = [&](Eigen::Index rows, Eigen::Index cols, const char* name) {
+    if (rows * cols == 0) return;  // absent
+    if (static_cast<std::size_t>(rows) != n_theta || static_cast<std::size_t>(cols) != n_alpha)
+      fail(label, "/" + muscle + "/" + name + " has shape " + shape(rows, cols) + ", expected " + want);
+  };
+  optional(m.contact_force_N.rows(), m.contact_force_N.cols(), "contact_force_N");
+  optional(m.contact_normal_integral_N.rows(), m.contact_normal_integral_N.cols(), "contact_normal_integral_N");
+  optional(m.hinge_moment_Nmm.rows(), m.hinge_moment_Nmm.cols(), "hinge_moment_Nmm");
+  optional(m.residual_norm.rows(), m.residual_norm.cols(), "residual_norm");
+  optional(m.newton_iterations.rows(), m.newton_iterations.cols(), "newton_iterations");
+  if (m.reaction_N.size() > 0 &&
+      (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
+    fail(label, "/" + muscle + "/reaction_N does not have shape " + want + "x3");
+  const std::size_t n_field = n_theta * n_alpha * static_cast<std::size_t>(std::max(m.n_elements, 0)) * 27;
+  for (const auto* f : {&m.fibre_stretch, &m.fibre_stretch_no_contact})
+    if (!f->empty() && (m.n_elements <= 0 || f->size() != n_field))
+      fail(label, "/" + muscle + "/fibre_stretch does not have shape " + want + "x" + std::to_string(m.n_elements) +
+                      "x27");
 }
 
 // ---------------------------------------------------------------- reading helpers
@@ -162,11 +181,48 @@ double read_number_attr(hid_t obj, const char* name, const std::string& where, c
   return v;
 }
 
+// [n_theta, n_alpha, rest...] datasets read flat; returns the dimensions (empty if absent).
+template <typename T>
+std::vector<hsize_t> read_optional_flat(hid_t file, const std::string& path, hid_t mem_type, std::size_t rank,
+                                        std::vector<T>& out, const std::string& label) {
+  if (!path_exists(file, path)) return {};
+  Handle d = open_dataset(file, path, label);
+  const auto dims = dataset_dims(d.get());
+  if (dims.size() != rank) fail(label, path + " must have rank " + std::to_string(rank));
+  std::size_t n = 1;
+  for (hsize_t k : dims) n *= k;
+  out.resize(n);
+  if (n > 0 && H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail(label, "cannot read " + path);
+  return dims;
+}
+
 MuscleTable read_muscle(hid_t file, const std::string& muscle, const std::string& label) {
   MuscleTable m;
-  m.alpha = read_vector(file, "/" + muscle + "/alpha", label);
-  m.force_N = read_matrix<RowMatrixXd>(file, "/" + muscle + "/force_N", H5T_NATIVE_DOUBLE, label);
-  m.converged = read_matrix<RowMatrixXu8>(file, "/" + muscle + "/converged", H5T_NATIVE_UINT8, label);
+  const std::string g = "/" + muscle + "/";
+  m.alpha = read_vector(file, g + "alpha", label);
+  m.force_N = read_matrix<RowMatrixXd>(file, g + "force_N", H5T_NATIVE_DOUBLE, label);
+  m.converged = read_matrix<RowMatrixXu8>(file, g + "converged", H5T_NATIVE_UINT8, label);
+  for (auto [name, target] : {std::pair{"contact_force_N", &m.contact_force_N},
+                              std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
+                              std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
+                              std::pair{"residual_norm", &m.residual_norm}})
+    if (path_exists(file, g + name)) *target = read_matrix<RowMatrixXd>(file, g + name, H5T_NATIVE_DOUBLE, label);
+  if (path_exists(file, g + "newton_iterations"))
+    m.newton_iterations = read_matrix<RowMatrixXi32>(file, g + "newton_iterations", H5T_NATIVE_INT32, label);
+  std::vector<double> reaction;
+  const auto rdims = read_optional_flat(file, g + "reaction_N", H5T_NATIVE_DOUBLE, 3, reaction, label);
+  if (!rdims.empty()) {
+    if (rdims[2] != 3) fail(label, g + "reaction_N must be [n_theta, n_alpha, 3]");
+    m.reaction_N = Eigen::Map<RowMatrixXd>(reaction.data(), static_cast<Eigen::Index>(rdims[0] * rdims[1]), 3);
+  }
+  for (auto [name, target] : {std::pair{"fibre_stretch", &m.fibre_stretch},
+                              std::pair{"fibre_stretch_no_contact", &m.fibre_stretch_no_contact}}) {
+    const auto fdims = read_optional_flat(file, g + name, H5T_NATIVE_FLOAT, 4, *target, label);
+    if (fdims.empty()) continue;
+    if (fdims[3] != 27) fail(label, g + name + " must be [n_theta, n_alpha, n_elements, 27]");
+    m.n_elements = static_cast<int>(fdims[2]);
+  }
   return m;
 }
 
@@ -235,6 +291,38 @@ class Writer {
     const std::vector<hsize_t> cdims = {static_cast<hsize_t>(m.converged.rows()),
                                         static_cast<hsize_t>(m.converged.cols())};
     dataset("/" + name + "/converged", cdims, H5T_STD_U8LE, H5T_NATIVE_UINT8, m.converged.data());
+    const std::string g = "/" + name + "/";
+    for (auto [field, source] : {std::pair{"contact_force_N", &m.contact_force_N},
+                                 std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
+                                 std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
+                                 std::pair{"residual_norm", &m.residual_norm}})
+      if (source->size() > 0)
+        dataset(g + field, {hsize_t(source->rows()), hsize_t(source->cols())}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                source->data());
+    if (m.newton_iterations.size() > 0)
+      dataset(g + "newton_iterations", {hsize_t(m.newton_iterations.rows()), hsize_t(m.newton_iterations.cols())},
+              H5T_STD_I32LE, H5T_NATIVE_INT32, m.newton_iterations.data());
+    if (m.reaction_N.size() > 0)
+      dataset(g + "reaction_N", {dims[0], dims[1], 3}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.reaction_N.data());
+    for (auto [field, source] : {std::pair{"fibre_stretch", &m.fibre_stretch},
+                                 std::pair{"fibre_stretch_no_contact", &m.fibre_stretch_no_contact}})
+      if (!source->empty()) fibre_dataset(g + field, {dims[0], dims[1], hsize_t(m.n_elements), 27}, source->data());
+  }
+
+  // One chunk per (θ, α) node, so a reader of one state decompresses only that state.
+  void fibre_dataset(const std::string& path, const std::vector<hsize_t>& dims, const float* data) {
+    if (!wanted(path)) return;
+    Handle space(H5Screate_simple(4, dims.data(), nullptr), H5Sclose);
+    Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    const hsize_t chunk[4] = {1, 1, dims[2], dims[3]};
+    if (H5Pset_chunk(plist.get(), 4, chunk) < 0 || H5Pset_shuffle(plist.get()) < 0 ||
+        H5Pset_deflate(plist.get(), 4) < 0)
+      fail(label_, "cannot set chunked compression for " + path);
+    Handle d(H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+             H5Dclose);
+    if (!d.ok()) fail(label_, "cannot create dataset " + path);
+    if (H5Dwrite(d.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      fail(label_, "cannot write dataset " + path);
   }
 
  private:
@@ -342,6 +430,11 @@ void write_table(const std::string& path, const ForceTable& t, const TableWriteO
       std::remove(tmp.c_str());
       throw;
     }
+  }
+  // Data on disk before the rename makes it visible, so a crash never leaves a torn table under path.
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

@@ -12,16 +12,25 @@ namespace elbow::eq {
 
 using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXu8 = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXi32 = Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 inline constexpr const char* kTableSchema = "elbow-force-table";
 inline constexpr int kTableSchemaVersion = 1;
 inline constexpr double kDefaultForearmLength_mm = 282.5;  // MODEL.md §1
 
 // One muscle's surface: force_N and converged are [n_theta, n_alpha], theta-major.
+// The optional datasets of MODEL.md §9 are empty (size 0) when the file lacks them.
 struct MuscleTable {
   std::vector<double> alpha;
   RowMatrixXd force_N;
   RowMatrixXu8 converged;
+
+  RowMatrixXd contact_force_N, contact_normal_integral_N, hinge_moment_Nmm, residual_norm;  // [n_theta, n_alpha]
+  RowMatrixXi32 newton_iterations;                                                        // [n_theta, n_alpha]
+  RowMatrixXd reaction_N;  // [n_theta · n_alpha, 3]: row i · n_alpha + j is node (θ_i, α_j); file shape [n_theta, n_alpha, 3]
+  int n_elements = 0;      // of the fibre fields; 0 when absent
+  std::vector<float> fibre_stretch;             // [n_theta, n_alpha, n_elements, 27] flattened, or empty
+  std::vector<float> fibre_stretch_no_contact;  // same shape, from solves without contact, or empty
 };
 
 // Sampled lever arms; source is "paper-polynomial" or "model-geometry".
