@@ -40,6 +40,12 @@ class MuscleModel {
   // converged state and the returned state says converged = false.
   MuscleState solve(double theta_deg, double alpha);
 
+  // Puts the model at the converged reference state U (θ₀, α = 0, full pre-stretch) solved
+  // by another model of the same muscle, so that every restart leaves the solver in the same
+  // state (including its factorisation) whatever it solved before: the tabulator's columns
+  // then do not depend on which thread or rank ran them. Returns false if U is not converged.
+  bool restart_at_reference(const Eigen::VectorXd& U);
+
   const fe::StaticSolver& solver() const { return *solver_; }
   const MuscleMesh& mesh() const { return mesh_; }
   double theta_deg() const { return theta_deg_; }
