@@ -10,5 +10,6 @@ void register_block_command(CLI::App& app);        // cmd_block.cpp
 void register_equilibrium_commands(CLI::App& app); // cmd_solve.cpp: import-table, solve ...
 void register_demo_command(CLI::App& app);         // cmd_demo.cpp
 void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force
+void register_tabulate_command(CLI::App& app);     // cmd_tabulate.cpp
 
 }  // namespace elbow::app

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   elbow::app::register_equilibrium_commands(app);
   elbow::app::register_demo_command(app);
   elbow::app::register_muscle_commands(app);
+  elbow::app::register_tabulate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

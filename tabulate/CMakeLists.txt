@@ -1,7 +1,7 @@
 # The upper-limb model (configuration, muscle meshes, θ/α-driven solves); the tabulator
-# that runs it over the grid follows.
+# that runs it over the grid (threads, checkpoints, MPI ranks).
 file(GLOB ELBOW_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(elbow_model STATIC ${ELBOW_MODEL_SOURCES})
 target_include_directories(elbow_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(elbow_model PUBLIC elbow_fe elbow_equilibrium PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(elbow_model PUBLIC elbow_fe elbow_equilibrium Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(elbow_model PRIVATE ELBOW_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/data/upper_limb.toml")

@@ -1,0 +1,63 @@
+#pragma once
+// The tabulator's unit of work: one muscle's θ column, α rising, warm-started point to point
+// (MODEL.md §5). Every column starts from the same converged reference state (θ₀, α = 0,
+// full pre-stretch), so a column's numbers do not depend on which thread or rank solved it or
+// what it solved before: tables are bit-identical for any thread or rank count.
+// A finished column has a byte encoding shared by the checkpoint file and MPI messages.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tabulate/model_config.hpp"
+#include "tabulate/muscle_model.hpp"
+
+namespace elbow::model {
+
+inline constexpr std::array<const char*, 2> kMuscleNames{"biceps", "triceps"};
+int muscle_index(const std::string& name);  // throws InputError for other names
+
+// One (θ, α) node. Force-like values are NaN where the solve failed (converged = 0), so a
+// failed node can never pass for data; iterations and residual stay as diagnostics.
+struct PointResult {
+  std::uint8_t converged = 0;
+  std::int32_t newton_iterations = 0;
+  double force_N = 0.0, hinge_moment_Nmm = 0.0, residual_N = 0.0;
+  double contact_force_N = 0.0, contact_normal_integral_N = 0.0;
+  std::array<double, 3> reaction_N{};
+  std::vector<float> fibre_stretch;  // [n_elements × 27] with fields, else empty
+};
+
+struct ColumnResult {
+  int muscle = 0;       // index into kMuscleNames
+  int theta_index = 0;  // into the job's θ axis
+  int n_elements = 0;   // of the fibre fields; 0 without fields
+  std::vector<PointResult> points;  // one per α, rising
+};
+
+// Binary, host byte order (the checkpoint and MPI peers run the same build). decode throws
+// InputError for bytes that are not a complete encoding.
+std::string encode_column(const ColumnResult& column);
+ColumnResult decode_column(std::string_view bytes);
+
+// The converged reference state of a muscle, solved once per process and copied to every column.
+Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle);
+
+// Owns one muscle's FE model (the solver is not shareable between threads) and solves
+// columns with it, each restarted at the reference state.
+class ColumnSolver {
+ public:
+  ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state);
+
+  ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
+
+ private:
+  int muscle_;
+  Eigen::VectorXd reference_;
+  MuscleModel model_;
+};
+
+}  // namespace elbow::model

@@ -1,0 +1,84 @@
+#pragma once
+// The tabulation job (muscles × θ columns × α), the thread pool that solves its columns, and
+// the assembly of finished columns into a schema-v1 force table (MODEL.md §9).
+#include <array>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "equilibrium/table_file.hpp"
+#include "tabulate/column_solver.hpp"
+#include "tabulate/model_config.hpp"
+
+namespace elbow::model {
+
+struct TabulationJob {
+  LoadedModel model;
+  std::vector<double> theta_deg, alpha;   // strictly increasing, inside [10°, 150°] × [0, 1]
+  std::array<bool, 2> compute{true, true};  // per kMuscleNames: solve this muscle's columns
+  bool fields = false;                      // store fibre stretch at every Gauss point
+
+  std::size_t points_per_column() const { return alpha.size(); }
+  // Identifies the job in a checkpoint: model hash, exact grid, muscles, fields.
+  std::string checkpoint_header() const;
+};
+
+struct ColumnId {
+  int muscle = 0, theta_index = 0;
+  auto operator<=>(const ColumnId&) const = default;
+};
+
+// The job's columns, longest first (continuation from θ₀ costs more the farther θ is), so
+// that the threads and ranks finish together.
+std::vector<ColumnId> job_columns(const TabulationJob& job);
+
+// Solves columns on `threads` std::threads; each thread owns one model per muscle. The
+// caller's thread collects the finished columns (and may write checkpoints, talk MPI, draw
+// progress) while the workers run.
+class ColumnPool {
+ public:
+  ColumnPool(const TabulationJob& job, std::vector<ColumnId> columns, int threads);
+  ~ColumnPool();
+  ColumnPool(const ColumnPool&) = delete;
+  ColumnPool& operator=(const ColumnPool&) = delete;
+
+  // Columns finished since the last call, after waiting up to `timeout` for the first one.
+  // Rethrows the exception of a failed worker.
+  std::vector<ColumnResult> collect(std::chrono::milliseconds timeout);
+  bool all_collected() const { return collected_ == columns_.size(); }
+
+ private:
+  void work();
+  const Eigen::VectorXd& reference_state(int muscle);
+
+  const TabulationJob& job_;
+  std::vector<ColumnId> columns_;
+  std::size_t next_ = 0, collected_ = 0;
+  std::array<std::once_flag, 2> reference_once_;
+  std::array<Eigen::VectorXd, 2> reference_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::vector<ColumnResult> finished_;
+  std::exception_ptr error_;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+using ColumnMap = std::map<ColumnId, ColumnResult>;
+
+// The table of a job from its finished columns: computed muscles from `columns` (every
+// column must be there), the others from `copied` (same grid; --only-changed) or, if there
+// is none, as not computed (converged = 0, force NaN). Lever arms from the model's source.
+eq::ForceTable assemble_table(const TabulationJob& job, const ColumnMap& columns,
+                              const std::array<const eq::MuscleTable*, 2>& copied);
+
+// Parses "start:stop:step" (inclusive, values rounded to 12 significant digits so 0:1:0.1
+// gives 0.3, not 0.30000000000000004) or a comma list. Throws InputError naming `what`.
+std::vector<double> parse_axis(const std::string& text, const std::string& what);
+
+}  // namespace elbow::model

@@ -1,0 +1,262 @@
+// The tabulator on a coarse mesh and a small grid: table entries equal individual column
+// solves, 1 and 2 threads give bit-identical datasets, checkpoints survive a torn last
+// record and refuse foreign jobs, --only-changed recomputes just the changed muscle.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "equilibrium/table_file.hpp"
+#include "fe_core/errors.hpp"
+#include "tabulate/checkpoint.hpp"
+#include "tabulate/column_solver.hpp"
+#include "tabulate/model_changes.hpp"
+#include "tabulate/tabulate_run.hpp"
+#include "tabulate/tabulator.hpp"
+
+using namespace elbow::model;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The shipped model on a coarse mesh (odd across for the fat between the heads).
+std::string coarse_model_text() {
+  return std::regex_replace(read_text(default_model_path()), std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
+}
+
+class Tabulator : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("elbow_tab_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    model_ = (dir_ / "model.toml").string();
+    std::ofstream(model_) << coarse_model_text();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  TabulateOptions options(const std::string& out, int threads) const {
+    TabulateOptions o;
+    o.model_path = model_;
+    o.out_path = (dir_ / out).string();
+    o.theta = "60:70:5";
+    o.alpha = "0:0.2:0.1";
+    o.threads = threads;
+    o.quiet = true;
+    return o;
+  }
+
+  fs::path dir_;
+  std::string model_;
+};
+
+template <typename M>
+bool same_bits(const M& a, const M& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(typename M::Scalar) * std::size_t(a.size())) == 0;
+}
+
+void expect_identical(const elbow::eq::MuscleTable& a, const elbow::eq::MuscleTable& b) {
+  EXPECT_EQ(a.alpha, b.alpha);
+  EXPECT_TRUE(same_bits(a.force_N, b.force_N));
+  EXPECT_TRUE(same_bits(a.converged, b.converged));
+  EXPECT_TRUE(same_bits(a.reaction_N, b.reaction_N));
+  EXPECT_TRUE(same_bits(a.hinge_moment_Nmm, b.hinge_moment_Nmm));
+  EXPECT_TRUE(same_bits(a.residual_norm, b.residual_norm));
+  EXPECT_TRUE(same_bits(a.newton_iterations, b.newton_iterations));
+  EXPECT_TRUE(same_bits(a.contact_force_N, b.contact_force_N));
+  EXPECT_EQ(a.n_elements, b.n_elements);
+  ASSERT_EQ(a.fibre_stretch.size(), b.fibre_stretch.size());
+  EXPECT_EQ(std::memcmp(a.fibre_stretch.data(), b.fibre_stretch.data(), a.fibre_stretch.size() * sizeof(float)), 0);
+}
+
+}  // namespace
+
+TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
+  TabulateOptions one = options("one.h5", 1);
+  one.fields = true;
+  const TabulateSummary s1 = run_tabulation(one);
+  EXPECT_EQ(s1.points, 2u * 3u * 3u);
+  EXPECT_EQ(s1.non_converged, 0u);
+  EXPECT_FALSE(fs::exists(checkpoint_path(one.out_path)));
+  TabulateOptions two = options("two.h5", 2);
+  two.fields = true;
+  run_tabulation(two);
+
+  const auto t1 = elbow::eq::read_table(one.out_path), t2 = elbow::eq::read_table(two.out_path);
+  expect_identical(t1.biceps, t2.biceps);
+  expect_identical(t1.triceps, t2.triceps);
+  const LoadedModel model = load_model_config(model_);
+  EXPECT_EQ(t1.model_sha256, model.sha256);
+  EXPECT_EQ(t1.model_config, model.text);
+  EXPECT_EQ(t1.lever_arms.source, "paper-polynomial");
+  EXPECT_EQ(t1.biceps.n_elements, 3 * 1 * 6);
+
+  // Each column is an ordinary continuation: θ₀, α = 0 → (θ, α₀) → (θ, α₁) → …
+  const std::vector<double> theta{60, 65, 70}, alpha{0, 0.1, 0.2};
+  for (int m = 0; m < 2; ++m) {
+    const auto& table = m == 0 ? t1.biceps : t1.triceps;
+    for (std::size_t i = 0; i < theta.size(); ++i) {
+      MuscleModel live(model.config, kMuscleNames[std::size_t(m)]);
+      for (std::size_t j = 0; j < alpha.size(); ++j) {
+        const MuscleState s = live.solve(theta[i], alpha[j]);
+        ASSERT_TRUE(s.converged);
+        EXPECT_EQ(table.converged(Eigen::Index(i), Eigen::Index(j)), 1);
+        EXPECT_NEAR(table.force_N(Eigen::Index(i), Eigen::Index(j)), s.force_N, 1e-6 * s.force_N + 1e-9);
+        EXPECT_NEAR(table.hinge_moment_Nmm(Eigen::Index(i), Eigen::Index(j)), s.hinge_moment_Nmm,
+                    1e-6 * std::abs(s.hinge_moment_Nmm) + 1e-6);
+        EXPECT_NEAR(table.reaction_N(Eigen::Index(i * 3 + j), 2), s.reaction_N[2], 1e-6 * s.force_N + 1e-9);
+        EXPECT_NEAR(table.fibre_stretch[(i * 3 + j) * s.fibre_stretch.size() + 7], s.fibre_stretch[7], 1e-5);
+      }
+    }
+  }
+}
+
+TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
+  const std::string header = "elbow tabulate checkpoint 1\nmodel_sha256 = abc\n";
+  const std::string path = (dir_ / "t.ckpt").string();
+  {
+    CheckpointWriter w = CheckpointWriter::create(path, header);
+    w.append("first");
+    w.append("second");
+  }
+  const auto intact = read_checkpoint(path, header);
+  ASSERT_EQ(intact.records.size(), 2u);
+  EXPECT_FALSE(intact.dropped_torn_frame);
+  {  // a third frame cut in the middle, as by SIGKILL during write()
+    std::ofstream out(path, std::ios::binary | std::ios::app);
+    const std::string frame = checkpoint_frame("third record");
+    out << frame.substr(0, frame.size() - 4);
+  }
+  const auto torn = read_checkpoint(path, header);
+  ASSERT_EQ(torn.records.size(), 2u);
+  EXPECT_EQ(torn.records[1], "second");
+  EXPECT_TRUE(torn.dropped_torn_frame);
+  EXPECT_EQ(torn.valid_bytes, intact.valid_bytes);
+  {  // resuming cuts the torn end off before appending
+    CheckpointWriter w = CheckpointWriter::resume(path, torn.valid_bytes);
+    w.append("third");
+  }
+  const auto resumed = read_checkpoint(path, header);
+  ASSERT_EQ(resumed.records.size(), 3u);
+  EXPECT_EQ(resumed.records[2], "third");
+  {  // a flipped payload byte fails its checksum
+    std::string bytes = read_text(path);
+    bytes[bytes.size() - 1] ^= 1;
+    std::ofstream(path, std::ios::binary) << bytes;
+  }
+  EXPECT_EQ(read_checkpoint(path, header).records.size(), 2u);
+
+  EXPECT_THROW(read_checkpoint(path, "elbow tabulate checkpoint 1\nmodel_sha256 = def\n"), elbow::InputError);
+  try {
+    read_checkpoint(path, "elbow tabulate checkpoint 1\nmodel_sha256 = def\n");
+  } catch (const elbow::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("model_sha256"), std::string::npos) << e.what();
+  }
+  std::ofstream(path, std::ios::binary) << "not a checkpoint at all";
+  EXPECT_THROW(read_checkpoint(path, header), elbow::InputError);
+}
+
+TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
+  const TabulateOptions o = options("r.h5", 1);
+  const TabulateSummary full = run_tabulation(o);
+  const auto reference = elbow::eq::read_table(o.out_path);
+
+  // A checkpoint of another grid is refused with --resume, and any checkpoint without it.
+  TabulateOptions other = o;
+  other.alpha = "0:0.2:0.05";
+  const TabulationJob job_other = [&] {
+    TabulationJob j;
+    j.model = load_model_config(model_);
+    j.theta_deg = parse_axis(other.theta, "t");
+    j.alpha = parse_axis(other.alpha, "a");
+    return j;
+  }();
+  { CheckpointWriter::create(checkpoint_path(o.out_path), job_other.checkpoint_header()); }
+  TabulateOptions resume = o;
+  resume.resume = true;
+  EXPECT_THROW(run_tabulation(resume), elbow::InputError);
+  EXPECT_THROW(run_tabulation(o), elbow::InputError);
+
+  // A matching checkpoint with two finished columns (and a torn third): only the rest is solved.
+  TabulationJob job = job_other;
+  job.alpha = parse_axis(o.alpha, "a");
+  const auto columns = job_columns(job);
+  {
+    CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
+    for (int k = 0; k < 2; ++k) {
+      ColumnSolver solver(job.model.config, columns[std::size_t(k)].muscle,
+                          solve_reference_state(job.model.config, kMuscleNames[std::size_t(columns[std::size_t(k)].muscle)]));
+      w.append(encode_column(solver.solve(columns[std::size_t(k)].theta_index,
+                                          job.theta_deg[std::size_t(columns[std::size_t(k)].theta_index)], job.alpha, false)));
+    }
+  }
+  std::ofstream(checkpoint_path(o.out_path), std::ios::binary | std::ios::app) << "\x05\x00\x00";
+  const TabulateSummary s = run_tabulation(resume);
+  EXPECT_EQ(s.columns_restored, 2u);
+  EXPECT_EQ(s.columns_solved, full.columns_solved - 2);
+  const auto t = elbow::eq::read_table(o.out_path);
+  expect_identical(t.biceps, reference.biceps);
+  expect_identical(t.triceps, reference.triceps);
+  EXPECT_FALSE(fs::exists(checkpoint_path(o.out_path)));
+}
+
+TEST_F(Tabulator, OnlyChangedRecomputesJustTheChangedMuscle) {
+  const TabulateOptions o = options("old.h5", 2);
+  run_tabulation(o);
+  const auto old_table = elbow::eq::read_table(o.out_path);
+
+  // Stiffer triceps tendon; a comment and the lever-arm source do not count as changes.
+  std::string text = read_text(model_);
+  const auto tri = text.find("[triceps.material]");
+  text.replace(text.find("c1_T_MPa = 2.31", tri), 15, "c1_T_MPa = 2.50");
+  text = std::regex_replace(text, std::regex("lever_arm_source = \"paper-polynomial\""),
+                            "lever_arm_source = \"model-geometry\"");
+  text += "# a comment\n";
+  const std::string new_model = (dir_ / "new.toml").string();
+  std::ofstream(new_model) << text;
+  const ModelChanges ch = compare_models(load_model_config(model_), load_model_config(new_model));
+  EXPECT_FALSE(ch.shared);
+  EXPECT_FALSE(ch.muscle[0]);
+  EXPECT_TRUE(ch.muscle[1]);
+
+  TabulateOptions n = options("new.h5", 2);
+  n.model_path = new_model;
+  n.only_changed = true;
+  n.from_path = o.out_path;
+  const TabulateSummary s = run_tabulation(n);
+  EXPECT_EQ(s.columns_solved, 3u);  // triceps only
+  ASSERT_EQ(s.copied_muscles, std::vector<std::string>{"biceps"});
+  const auto t = elbow::eq::read_table(n.out_path);
+  expect_identical(t.biceps, old_table.biceps);
+  EXPECT_FALSE(same_bits(t.triceps.force_N, old_table.triceps.force_N));
+  EXPECT_EQ(t.lever_arms.source, "model-geometry");
+  EXPECT_EQ(t.model_sha256, load_model_config(new_model).sha256);
+
+  // A solver change makes every muscle stale.
+  std::string solver_changed = read_text(model_);
+  solver_changed.replace(solver_changed.find("max_alpha_step = 0.5"), 20, "max_alpha_step = 0.4");
+  std::ofstream(new_model) << solver_changed;
+  EXPECT_TRUE(compare_models(load_model_config(model_), load_model_config(new_model)).shared);
+  n.out_path = (dir_ / "all.h5").string();
+  EXPECT_EQ(run_tabulation(n).columns_solved, 6u);
+}
+
+TEST(TabulatorAxis, ParsesRangesAndLists) {
+  EXPECT_EQ(parse_axis("0:1:0.1", "a").at(3), 0.3);
+  EXPECT_EQ(parse_axis("0:1:0.1", "a").size(), 11u);
+  EXPECT_EQ(parse_axis("10:150:1", "t").size(), 141u);
+  EXPECT_EQ(parse_axis("0,0.25,1", "a"), (std::vector<double>{0, 0.25, 1}));
+  EXPECT_THROW(parse_axis("0:1", "a"), elbow::InputError);
+  EXPECT_THROW(parse_axis("1,0", "a"), elbow::InputError);
+  EXPECT_THROW(parse_axis("5", "a"), elbow::InputError);
+  EXPECT_THROW(parse_axis("0:x:1", "a"), elbow::InputError);
+}
