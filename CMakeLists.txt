@@ -21,6 +21,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(MPI REQUIRED COMPONENTS C)  # OpenMPI; initialised only under mpirun (tabulate/mpi_ranks.cpp)
 
 # SuiteSparse 5.x on Debian ships no CMake config: locate UMFPACK and its companions directly.
 find_path(SUITESPARSE_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config
   libopenblas0-serial libeigen3-dev libsuitesparse-dev libnlopt-dev libhdf5-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libssl-dev
+  libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev
 )
 missing=()

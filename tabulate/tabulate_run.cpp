@@ -1,6 +1,7 @@
 #include "tabulate/tabulate_run.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -9,6 +10,7 @@
 #include "fe_core/errors.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/model_changes.hpp"
+#include "tabulate/mpi_ranks.hpp"
 #include "tabulate/progress.hpp"
 #include "tabulate/tabulator.hpp"
 
@@ -91,10 +93,32 @@ std::size_t count_non_converged(const ColumnResult& c) {
   return std::size_t(std::count_if(c.points.begin(), c.points.end(), [](const PointResult& p) { return !p.converged; }));
 }
 
-}  // namespace
+std::string encode_ids(const std::vector<ColumnId>& ids) {
+  std::string s;
+  for (const ColumnId& id : ids) {
+    const std::int32_t v[2] = {id.muscle, id.theta_index};
+    s.append(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  return s;
+}
 
-TabulateSummary run_tabulation(const TabulateOptions& o) {
+std::vector<ColumnId> decode_ids(const std::string& s) {
+  std::vector<ColumnId> ids(s.size() / (2 * sizeof(std::int32_t)));
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    std::int32_t v[2];
+    std::memcpy(v, s.data() + k * sizeof v, sizeof v);
+    ids[k] = {v[0], v[1]};
+  }
+  return ids;
+}
+
+// Every rank builds the same job from the same options; the root alone owns the checkpoint
+// and the table, hands out the columns still to do (rank r takes every size-th one) and
+// collects the others' columns as they finish.
+TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   if (o.out_path.empty()) throw InputError("--out is required");
+  const bool root = ranks.is_root();
+  if (!root) o.quiet = true;
   TabulationJob job = make_job(o);
   const std::optional<eq::ForceTable> old = plan_only_changed(job, o);
   const std::string ckpt = checkpoint_path(o.out_path);
@@ -103,42 +127,65 @@ TabulateSummary run_tabulation(const TabulateOptions& o) {
   ColumnMap done;
   std::size_t restored_bad = 0;
   std::optional<CheckpointWriter> writer;
-  if (std::filesystem::exists(ckpt)) {
-    if (!o.resume)
-      throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
-    const CheckpointContents contents = read_checkpoint(ckpt, header);
-    for (const std::string& rec : contents.records) {
-      ColumnResult c = decode_column(rec);
-      check_restored(c, job, ckpt);
-      restored_bad += count_non_converged(c);
-      done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
-    }
-    if (contents.dropped_torn_frame && !o.quiet)
-      std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
-    writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));
-  } else {
-    writer.emplace(CheckpointWriter::create(ckpt, header));
-  }
-
   std::vector<ColumnId> todo;
-  for (const ColumnId& id : job_columns(job))
-    if (!done.count(id)) todo.push_back(id);
+  if (root) {
+    if (std::filesystem::exists(ckpt)) {
+      if (!o.resume)
+        throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
+      const CheckpointContents contents = read_checkpoint(ckpt, header);
+      for (const std::string& rec : contents.records) {
+        ColumnResult c = decode_column(rec);
+        check_restored(c, job, ckpt);
+        restored_bad += count_non_converged(c);
+        done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+      }
+      if (contents.dropped_torn_frame && !o.quiet)
+        std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
+      writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));
+    } else {
+      writer.emplace(CheckpointWriter::create(ckpt, header));
+    }
+    for (const ColumnId& id : job_columns(job))
+      if (!done.count(id)) todo.push_back(id);
+  }
+  std::string todo_bytes = encode_ids(todo);
+  ranks.broadcast(todo_bytes);
+  todo = decode_ids(todo_bytes);
+  std::vector<ColumnId> mine;
+  for (std::size_t k = std::size_t(ranks.rank()); k < todo.size(); k += std::size_t(ranks.size()))
+    mine.push_back(todo[k]);
   const std::size_t n_columns = done.size() + todo.size();
 
   TabulateSummary summary;
   summary.columns_restored = done.size();
   Progress progress(n_columns * job.points_per_column(), done.size() * job.points_per_column(), restored_bad, o.quiet);
-  const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int default_threads = ranks.size() > 1 ? 1 : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : default_threads;
+  // The root polls MPI between local results, so it waits less when other ranks report.
+  const auto poll = std::chrono::milliseconds(ranks.size() > 1 ? 20 : 200);
   {
-    ColumnPool pool(job, todo, threads);
-    while (!pool.all_collected()) {
-      for (ColumnResult& c : pool.collect(std::chrono::milliseconds(200))) {
-        writer->append(encode_column(c));
-        progress.add(c.points.size(), count_non_converged(c));
-        ++summary.columns_solved;
-        done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+    ColumnPool pool(job, mine, threads);
+    auto store = [&](ColumnResult c) {
+      writer->append(encode_column(c));
+      progress.add(c.points.size(), count_non_converged(c));
+      ++summary.columns_solved;
+      done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+    };
+    if (root) {
+      while (summary.columns_solved < todo.size()) {
+        for (ColumnResult& c : pool.collect(poll)) store(std::move(c));
+        for (const std::string& bytes : ranks.receive_at_root()) {
+          ColumnResult c = decode_column(bytes);
+          check_restored(c, job, "MPI message");
+          store(std::move(c));
+        }
+        progress.tick();
       }
-      progress.tick();
+    } else {
+      while (!pool.all_collected())
+        for (const ColumnResult& c : pool.collect(poll)) ranks.send_to_root(encode_column(c));
+      summary.columns_solved = mine.size();
+      return summary;
     }
   }
 
@@ -154,16 +201,37 @@ TabulateSummary run_tabulation(const TabulateOptions& o) {
   writer->remove();
   summary.wrote_table = true;
 
-  std::string note;
+  std::string note = std::to_string(ranks.size()) + (ranks.size() == 1 ? " rank" : " ranks") + " x " +
+                     std::to_string(threads) + (threads == 1 ? " thread" : " threads");
   for (int m = 0; m < 2; ++m)
     if (!job.compute[std::size_t(m)])
-      note += std::string(note.empty() ? "" : "; ") + kMuscleNames[std::size_t(m)] +
+      note += std::string("; ") + kMuscleNames[std::size_t(m)] +
               (copied[std::size_t(m)] ? " copied from " + o.from_path : " not computed (stored with converged = 0)");
   progress.finish(note);
   summary.points = n_columns * job.points_per_column();
   summary.non_converged = progress.non_converged();
   summary.wall_s = progress.wall_s();
   return summary;
+}
+
+}  // namespace
+
+TabulateSummary run_tabulation(const TabulateOptions& o) {
+  const Ranks& ranks = Ranks::world();
+  if (ranks.size() == 1) return run_on_ranks(o, ranks);
+  // One rank failing alone would leave the others waiting for it: end them all.
+  try {
+    return run_on_ranks(o, ranks);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "elbow: error (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(2);
+  } catch (const NotConverged& e) {
+    std::fprintf(stderr, "elbow: not converged (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(3);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "elbow: internal error (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(1);
+  }
 }
 
 }  // namespace elbow::model

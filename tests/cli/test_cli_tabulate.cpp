@@ -1,5 +1,6 @@
 // `elbow tabulate` end to end on a coarse mesh: SIGKILL mid-run then --resume gives the
-// uninterrupted table bit for bit; a leftover checkpoint is refused with exit 2 and one line.
+// uninterrupted table bit for bit; 2 MPI ranks give the threaded table bit for bit; a
+// leftover checkpoint is refused with exit 2 and one line.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -160,4 +161,16 @@ TEST_F(TabulateCli, ForeignCheckpointIsRefusedOnResume) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("another tabulation"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(TabulateCli, TwoMpiRanksEqualTheThreadedRun) {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const std::string out = (*dir_ / "mpi.h5").string();
+  const CliRun r = run_shell("mpirun --oversubscribe -np 2 " + command(out) + " --threads 1", *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("2 ranks"), std::string::npos) << r.err;
+  expect_identical_tables(out, *reference_);
+  EXPECT_FALSE(fs::exists(out + ".ckpt"));
 }
