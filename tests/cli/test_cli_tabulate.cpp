@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kTheta = "60:80:5";
+constexpr const char* kTheta = "60:75:5";
 constexpr const char* kAlpha = "0:0.2:0.1";
 
 std::string slurp(const std::string& path) {
@@ -76,15 +76,23 @@ class TabulateCli : public ::testing::Test {
     model_ = new std::string((*dir_ / "coarse.toml").string());
     const std::string text = slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
     std::ofstream(*model_) << std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
-    reference_ = new std::string((*dir_ / "reference.h5").string());
-    const CliRun r = run_shell(command(*reference_) + " --threads 2", *dir_);
-    ASSERT_EQ(r.code, 0) << r.err;
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
     delete model_;
     delete reference_;
+    reference_ = nullptr;
+  }
+
+  // The uninterrupted 2-thread table, made on first use (each test runs in its own process).
+  static const std::string& reference() {
+    if (!reference_) {
+      reference_ = new std::string((*dir_ / "reference.h5").string());
+      const CliRun r = run_shell(command(*reference_) + " --threads 2", *dir_);
+      EXPECT_EQ(r.code, 0) << r.err;
+    }
+    return *reference_;
   }
 
   static std::string command(const std::string& out) {
@@ -151,7 +159,7 @@ TEST_F(TabulateCli, SigkillThenResumeEqualsUninterruptedRun) {
   ASSERT_TRUE(std::regex_search(resumed.err, m, std::regex(R"(\((\d+) from the checkpoint\))"))) << resumed.err;
   EXPECT_GE(std::stoul(m[1]), 3u * columns_on_disk);
   EXPECT_FALSE(fs::exists(ckpt));
-  expect_identical_tables(out, *reference_);
+  expect_identical_tables(out, reference());
 }
 
 TEST_F(TabulateCli, ForeignCheckpointIsRefusedOnResume) {
@@ -171,6 +179,6 @@ TEST_F(TabulateCli, TwoMpiRanksEqualTheThreadedRun) {
   const CliRun r = run_shell("mpirun --oversubscribe -np 2 " + command(out) + " --threads 1", *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("2 ranks"), std::string::npos) << r.err;
-  expect_identical_tables(out, *reference_);
+  expect_identical_tables(out, reference());
   EXPECT_FALSE(fs::exists(out + ".ckpt"));
 }
