@@ -3,6 +3,7 @@
 // record and refuse foreign jobs, --only-changed recomputes just the changed muscle.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -259,4 +260,45 @@ TEST(TabulatorAxis, ParsesRangesAndLists) {
   EXPECT_THROW(parse_axis("1,0", "a"), elbow::InputError);
   EXPECT_THROW(parse_axis("5", "a"), elbow::InputError);
   EXPECT_THROW(parse_axis("0:x:1", "a"), elbow::InputError);
+}
+
+TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
+  const LoadedModel model = load_model_config(model_);
+  const Eigen::VectorXd reference = solve_reference_state(model.config, "biceps");
+  // From θ₀ = 60° to 150° in one step with 2 Newton iterations and no cutback: cannot converge.
+  ModelConfig harsh = model.config;
+  harsh.solver.max_theta_step_deg = 140.0;
+  harsh.solver.newton.max_iterations = 2;
+  harsh.solver.newton.max_cutbacks = 0;
+  ColumnSolver solver(harsh, 0, reference);
+  const ColumnResult c = solver.solve(0, 150.0, {0.0, 0.1}, true);
+  ASSERT_EQ(c.points.size(), 2u);
+  for (const PointResult& p : c.points) {
+    EXPECT_EQ(p.converged, 0);
+    EXPECT_TRUE(std::isnan(p.force_N));
+    EXPECT_TRUE(std::isnan(p.reaction_N[1]));
+    EXPECT_TRUE(std::isnan(p.fibre_stretch.at(0)));
+  }
+  // The record survives the checkpoint encoding, and a table with it is valid and flags it.
+  const ColumnResult back = decode_column(encode_column(c));
+  EXPECT_EQ(encode_column(back), encode_column(c));
+  EXPECT_THROW(decode_column(encode_column(c).substr(1)), elbow::InputError);
+
+  TabulationJob job;
+  job.model = model;
+  job.theta_deg = {150.0, 151.0};  // only the table layout matters here
+  job.alpha = {0.0, 0.1};
+  job.compute = {true, false};
+  job.fields = true;
+  ColumnMap columns;
+  columns[ColumnId{0, 0}] = c;
+  ColumnResult c1 = c;
+  c1.theta_index = 1;
+  columns[ColumnId{0, 1}] = c1;
+  const std::string out = (dir_ / "failed.h5").string();
+  elbow::eq::write_table(out, assemble_table(job, columns, {nullptr, nullptr}));
+  const auto t = elbow::eq::read_table(out);
+  EXPECT_EQ(t.biceps.converged(0, 1), 0);
+  EXPECT_TRUE(std::isnan(t.biceps.force_N(0, 1)));
+  EXPECT_EQ(t.triceps.converged.sum(), 0);  // not computed
 }
