@@ -22,8 +22,16 @@ TabulationJob make_job(const TabulateOptions& o) {
   job.model = load_model_config(o.model_path.empty() ? default_model_path() : o.model_path);
   job.theta_deg = parse_axis(o.theta, "--theta");
   job.alpha = parse_axis(o.alpha, "--alpha");
-  for (double t : job.theta_deg) check_state_input(t, 0.0);
-  for (double a : job.alpha) check_state_input(job.model.config.reference_angle_deg, a);
+  try {
+    for (double t : job.theta_deg) check_state_input(t, 0.0);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--theta: ") + e.what());
+  }
+  try {
+    for (double a : job.alpha) check_state_input(job.model.config.reference_angle_deg, a);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--alpha: ") + e.what());
+  }
   if (!o.muscles.empty()) {
     job.compute = {false, false};
     for (const std::string& m : o.muscles) job.compute[std::size_t(muscle_index(m))] = true;
