@@ -11,5 +11,6 @@ void register_equilibrium_commands(CLI::App& app); // cmd_solve.cpp: import-tabl
 void register_demo_command(CLI::App& app);         // cmd_demo.cpp
 void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force, lever-arms
 void register_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
+void register_tabulate_command(CLI::App& app);     // cmd_tabulate.cpp
 
 }  // namespace elbow::app

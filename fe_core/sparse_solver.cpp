@@ -1,17 +1,36 @@
 #include "fe_core/sparse_solver.hpp"
 
+#include <dlfcn.h>
+
 #include <stdexcept>
 
 #include <Eigen/UmfPackSupport>
 
 namespace elbow::fe {
+namespace {
+
+// UMFPACK's dense kernels run in the system BLAS. Debian's serial OpenBLAS is not safe for
+// concurrent callers (threaded tabulation gave run-to-run differences), so scripts/setup.sh
+// installs the pthread flavour, which is; pinning it to one thread per caller keeps results
+// independent of the thread count and avoids oversubscribing cores that already run one
+// solve each. With another BLAS the symbol is absent and nothing is done.
+void pin_blas_to_one_thread() {
+  static const bool done = [] {
+    using SetThreads = void (*)(int);
+    if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+    return true;
+  }();
+  (void)done;
+}
+
+}  // namespace
 
 struct SparseLuSolver::Impl {
   Eigen::UmfPackLU<SparseMatrix> lu;
   bool analyzed = false;
 };
 
-SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) {}
+SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) { pin_blas_to_one_thread(); }
 SparseLuSolver::~SparseLuSolver() = default;
 SparseLuSolver::SparseLuSolver(SparseLuSolver&&) noexcept = default;
 SparseLuSolver& SparseLuSolver::operator=(SparseLuSolver&&) noexcept = default;

@@ -47,6 +47,8 @@ void StaticSolver::set_state(const Eigen::VectorXd& U) {
   if (U.size() != U_.size()) throw std::invalid_argument("StaticSolver::set_state: wrong state size");
   U_ = U;
   assembler_->assemble(law_, U_, R_, false);  // reaction_N() and residual() describe the new state
+  // Old LU factors belong to another history; results after set_state must not depend on it.
+  factor_valid_ = false;
 }
 
 void StaticSolver::apply_load(const Load& load) {

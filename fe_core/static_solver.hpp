@@ -98,6 +98,8 @@ class StaticSolver {
   const Mesh& mesh() const { return mesh_; }
   const MuscleLaw& law() const { return law_; }
   const Eigen::VectorXd& state() const { return U_; }  // displacements then pressures
+  // Sets the state and forgets earlier LU factors (the next solve refactorises), so what
+  // follows depends only on U, not on what the solver did before.
   void set_state(const Eigen::VectorXd& U);
   // Summed internal nodal forces over a node set at the current state: the reaction the
   // supports exert on the body (MODEL.md §5: muscle force = its norm over the insertion).

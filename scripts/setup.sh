@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs exactly what elbow's build and tests need, from Debian 12's archive. Idempotent.
-# libopenblas0-serial replaces the reference BLAS under UMFPACK (about 2.5x faster factorisations);
-# serial so that threaded tabulation does not oversubscribe cores and results stay reproducible.
+# libopenblas0-pthread replaces the reference BLAS under UMFPACK (about 2.5x faster
+# factorisations). The pthread flavour is safe for concurrent callers (the serial one is not);
+# the program pins it to one thread per caller (fe_core/sparse_solver.cpp).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libopenblas0-serial libeigen3-dev libsuitesparse-dev libnlopt-dev libhdf5-dev
+  libopenblas0-pthread libeigen3-dev libsuitesparse-dev libnlopt-dev libhdf5-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libssl-dev
+  libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev
 )
 missing=()

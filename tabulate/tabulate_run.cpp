@@ -1,0 +1,245 @@
+#include "tabulate/tabulate_run.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include "fe_core/errors.hpp"
+#include "tabulate/checkpoint.hpp"
+#include "tabulate/model_changes.hpp"
+#include "tabulate/mpi_ranks.hpp"
+#include "tabulate/progress.hpp"
+#include "tabulate/tabulator.hpp"
+
+namespace elbow::model {
+namespace {
+
+TabulationJob make_job(const TabulateOptions& o) {
+  TabulationJob job;
+  job.model = load_model_config(o.model_path.empty() ? default_model_path() : o.model_path);
+  job.theta_deg = parse_axis(o.theta, "--theta");
+  job.alpha = parse_axis(o.alpha, "--alpha");
+  try {
+    for (double t : job.theta_deg) check_state_input(t, 0.0);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--theta: ") + e.what());
+  }
+  try {
+    for (double a : job.alpha) check_state_input(job.model.config.reference_angle_deg, a);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--alpha: ") + e.what());
+  }
+  if (!o.muscles.empty()) {
+    job.compute = {false, false};
+    for (const std::string& m : o.muscles) job.compute[std::size_t(muscle_index(m))] = true;
+  }
+  job.fields = o.fields;
+  return job;
+}
+
+bool same_axis(const std::vector<double>& a, const std::vector<double>& b) { return a == b; }
+
+// --only-changed: narrows job.compute to what the model change requires and returns the old
+// table whose other muscles are copied. Explains its decision on stderr.
+std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const TabulateOptions& o) {
+  if (!o.only_changed) {
+    if (!o.from_path.empty()) throw InputError("--from needs --only-changed");
+    return std::nullopt;
+  }
+  if (o.from_path.empty()) throw InputError("--only-changed needs --from OLD.h5");
+  eq::ForceTable old = eq::read_table(o.from_path);
+  LoadedModel old_model;
+  try {
+    old_model = parse_model_config(old.model_config, o.from_path + "@model_config");
+  } catch (const InputError& e) {
+    throw InputError(o.from_path + ": its model_config cannot be compared (" + e.what() +
+                     "); tabulate without --only-changed");
+  }
+  const ModelChanges ch = compare_models(old_model, job.model);
+  auto say = [&](const std::string& s) {
+    if (!o.quiet) std::fprintf(stderr, "tabulate: %s\n", s.c_str());
+  };
+  if (ch.shared) {
+    say("shared model sections changed (" + ch.shared_sections + "): recomputing every muscle");
+    return std::nullopt;
+  }
+  for (int m = 0; m < 2; ++m) {
+    if (!job.compute[std::size_t(m)]) continue;
+    const std::string name = kMuscleNames[std::size_t(m)];
+    const eq::MuscleTable& om = m == 0 ? old.biceps : old.triceps;
+    std::string why;
+    if (ch.muscle[std::size_t(m)])
+      why = "its material or geometry changed";
+    else if (!same_axis(old.theta_deg, job.theta_deg) || !same_axis(om.alpha, job.alpha))
+      why = "the old table has another grid";
+    else if (job.fields && om.fibre_stretch.empty())
+      why = "the old table has no fibre fields";
+    else if ((om.converged.array() == 0).all())
+      why = "the old table did not compute it";
+    if (why.empty()) {
+      job.compute[std::size_t(m)] = false;
+      say(name + " unchanged: copied from " + o.from_path);
+    } else {
+      say(name + ": recomputing (" + why + ")");
+    }
+  }
+  return old;
+}
+
+// A column from the checkpoint must belong to this job; anything else means a corrupt file.
+void check_restored(const ColumnResult& c, const TabulationJob& job, const std::string& path) {
+  const bool ok = c.muscle >= 0 && c.muscle < 2 && job.compute[std::size_t(c.muscle)] && c.theta_index >= 0 &&
+                  std::size_t(c.theta_index) < job.theta_deg.size() && c.points.size() == job.alpha.size() &&
+                  (c.n_elements > 0) == job.fields;
+  if (!ok) throw InputError(path + ": checkpoint record does not fit the job; delete the checkpoint");
+}
+
+std::size_t count_non_converged(const ColumnResult& c) {
+  return std::size_t(std::count_if(c.points.begin(), c.points.end(), [](const PointResult& p) { return !p.converged; }));
+}
+
+std::string encode_ids(const std::vector<ColumnId>& ids) {
+  std::string s;
+  for (const ColumnId& id : ids) {
+    const std::int32_t v[2] = {id.muscle, id.theta_index};
+    s.append(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  return s;
+}
+
+std::vector<ColumnId> decode_ids(const std::string& s) {
+  std::vector<ColumnId> ids(s.size() / (2 * sizeof(std::int32_t)));
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    std::int32_t v[2];
+    std::memcpy(v, s.data() + k * sizeof v, sizeof v);
+    ids[k] = {v[0], v[1]};
+  }
+  return ids;
+}
+
+// Every rank builds the same job from the same options; the root alone owns the checkpoint
+// and the table, hands out the columns still to do (rank r takes every size-th one) and
+// collects the others' columns as they finish.
+TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
+  if (o.out_path.empty()) throw InputError("--out is required");
+  const bool root = ranks.is_root();
+  if (!root) o.quiet = true;
+  TabulationJob job = make_job(o);
+  const std::optional<eq::ForceTable> old = plan_only_changed(job, o);
+  const std::string ckpt = checkpoint_path(o.out_path);
+  const std::string header = job.checkpoint_header();
+
+  ColumnMap done;
+  std::size_t restored_bad = 0;
+  std::optional<CheckpointWriter> writer;
+  std::vector<ColumnId> todo;
+  if (root) {
+    if (std::filesystem::exists(ckpt)) {
+      if (!o.resume)
+        throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
+      const CheckpointContents contents = read_checkpoint(ckpt, header);
+      for (const std::string& rec : contents.records) {
+        ColumnResult c = decode_column(rec);
+        check_restored(c, job, ckpt);
+        restored_bad += count_non_converged(c);
+        done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+      }
+      if (contents.dropped_torn_frame && !o.quiet)
+        std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
+      writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));
+    } else {
+      writer.emplace(CheckpointWriter::create(ckpt, header));
+    }
+    for (const ColumnId& id : job_columns(job))
+      if (!done.count(id)) todo.push_back(id);
+  }
+  std::string todo_bytes = encode_ids(todo);
+  ranks.broadcast(todo_bytes);
+  todo = decode_ids(todo_bytes);
+  std::vector<ColumnId> mine;
+  for (std::size_t k = std::size_t(ranks.rank()); k < todo.size(); k += std::size_t(ranks.size()))
+    mine.push_back(todo[k]);
+  const std::size_t n_columns = done.size() + todo.size();
+
+  TabulateSummary summary;
+  summary.columns_restored = done.size();
+  Progress progress(n_columns * job.points_per_column(), done.size() * job.points_per_column(), restored_bad, o.quiet);
+  const int default_threads = ranks.size() > 1 ? 1 : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : default_threads;
+  // The root polls MPI between local results, so it waits less when other ranks report.
+  const auto poll = std::chrono::milliseconds(ranks.size() > 1 ? 20 : 200);
+  {
+    ColumnPool pool(job, mine, threads);
+    auto store = [&](ColumnResult c) {
+      writer->append(encode_column(c));
+      progress.add(c.points.size(), count_non_converged(c));
+      ++summary.columns_solved;
+      done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+    };
+    if (root) {
+      while (summary.columns_solved < todo.size()) {
+        for (ColumnResult& c : pool.collect(poll)) store(std::move(c));
+        for (const std::string& bytes : ranks.receive_at_root()) {
+          ColumnResult c = decode_column(bytes);
+          check_restored(c, job, "MPI message");
+          store(std::move(c));
+        }
+        progress.tick();
+      }
+    } else {
+      while (!pool.all_collected())
+        for (const ColumnResult& c : pool.collect(poll)) ranks.send_to_root(encode_column(c));
+      summary.columns_solved = mine.size();
+      return summary;
+    }
+  }
+
+  std::array<const eq::MuscleTable*, 2> copied{};
+  if (old)
+    for (int m = 0; m < 2; ++m)
+      if (const eq::MuscleTable& om = m == 0 ? old->biceps : old->triceps;
+          !job.compute[std::size_t(m)] && same_axis(old->theta_deg, job.theta_deg) && same_axis(om.alpha, job.alpha)) {
+        copied[std::size_t(m)] = &om;
+        summary.copied_muscles.push_back(kMuscleNames[std::size_t(m)]);
+      }
+  eq::write_table(o.out_path, assemble_table(job, done, copied));
+  writer->remove();
+  summary.wrote_table = true;
+
+  std::string note = std::to_string(ranks.size()) + (ranks.size() == 1 ? " rank" : " ranks") + " x " +
+                     std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+  for (int m = 0; m < 2; ++m)
+    if (!job.compute[std::size_t(m)])
+      note += std::string("; ") + kMuscleNames[std::size_t(m)] +
+              (copied[std::size_t(m)] ? " copied from " + o.from_path : " not computed (stored with converged = 0)");
+  progress.finish(note);
+  summary.points = n_columns * job.points_per_column();
+  summary.non_converged = progress.non_converged();
+  summary.wall_s = progress.wall_s();
+  return summary;
+}
+
+}  // namespace
+
+TabulateSummary run_tabulation(const TabulateOptions& o) {
+  const Ranks& ranks = Ranks::world();
+  if (ranks.size() == 1) return run_on_ranks(o, ranks);
+  // One rank failing alone would leave the others waiting for it: end them all.
+  try {
+    return run_on_ranks(o, ranks);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "elbow: error (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(2);
+  } catch (const NotConverged& e) {
+    std::fprintf(stderr, "elbow: not converged (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(3);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "elbow: internal error (rank %d): %s\n", ranks.rank(), e.what());
+    ranks.abort(1);
+  }
+}
+
+}  // namespace elbow::model
