@@ -20,7 +20,7 @@ struct CalibrateOptions {
   std::string model = model::default_model_path();
   std::string paper = ELBOW_PAPER_TABLES;
   std::vector<std::string> muscles{"biceps", "triceps"};
-  int max_evaluations = 40;
+  int max_evaluations = 16;
   bool write = false, check = false, json = false;
 };
 

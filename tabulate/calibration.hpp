@@ -46,10 +46,10 @@ Comparison compare_with_paper(const ModelConfig& config, const std::string& musc
                               const std::vector<double>& theta_deg, const std::vector<double>& alpha);
 
 struct CalibrationOptions {
-  std::vector<double> theta_deg{10, 30, 50, 70, 90, 110, 130, 150};
+  std::vector<double> theta_deg{10, 50, 90, 130, 150};
   std::vector<double> alpha{0.0, 1.0};  // B and T are close to linear in α (paper tables)
   double stretch_weight = 0.05;
-  int max_evaluations = 40;
+  int max_evaluations = 16;
 };
 
 struct CalibrationResult {
