@@ -138,8 +138,10 @@ std::string replace_in_section(const std::string& text, const std::string& secti
   if (end == std::string::npos) end = text.size();
   std::string body = text.substr(begin, end - begin);
   const std::regex line("(\\n" + key + "\\s*=\\s*)[^#\\n]*?(\\s*(#[^\\n]*)?)(?=\\n|$)");
-  if (!std::regex_search(body, line)) throw InputError("model file has no key '" + key + "' in [" + section + "]");
-  body = std::regex_replace(body, line, "$1" + value + "$2", std::regex_constants::format_first_only);
+  std::smatch m;
+  if (!std::regex_search(body, m, line)) throw InputError("model file has no key '" + key + "' in [" + section + "]");
+  // Spliced by hand: a format string "$1" + "1.2" would read as group 11.
+  body = m.prefix().str() + m[1].str() + value + m[2].str() + m.suffix().str();
   return text.substr(0, begin) + body + text.substr(end);
 }
 
