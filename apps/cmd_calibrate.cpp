@@ -1,5 +1,6 @@
 // `elbow calibrate`: fit the parametric geometry to the paper's force tables (NLopt), or
 // with --check compare the current model with them on a dense grid.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

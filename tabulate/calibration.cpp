@@ -1,5 +1,6 @@
 #include "tabulate/calibration.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>

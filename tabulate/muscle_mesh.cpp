@@ -1,5 +1,6 @@
 #include "tabulate/muscle_mesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>

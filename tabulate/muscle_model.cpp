@@ -1,5 +1,6 @@
 #include "tabulate/muscle_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fe_core/errors.hpp"
