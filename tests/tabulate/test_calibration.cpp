@@ -7,17 +7,13 @@
 
 #include "fe_core/errors.hpp"
 #include "tabulate/calibration.hpp"
+#include "model_text.hpp"
 
 using namespace elbow::model;
 
 namespace {
 
-std::string default_text() {
-  std::ifstream in(default_model_path());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using elbow::model::testing::default_text;
 
 }  // namespace
 

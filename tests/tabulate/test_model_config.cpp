@@ -8,17 +8,13 @@
 
 #include "fe_core/errors.hpp"
 #include "tabulate/model_config.hpp"
+#include "model_text.hpp"
 
 using namespace elbow::model;
 
 namespace {
 
-std::string default_text() {
-  std::ifstream in(default_model_path());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using elbow::model::testing::default_text;
 
 // The error message for the default text with one substitution applied.
 std::string error_for(const std::string& pattern, const std::string& replacement) {
@@ -53,7 +49,9 @@ TEST(ModelConfig, HashIgnoresFormattingButNotValues) {
   std::string reformatted = std::regex_replace(default_text(), std::regex("#[^\n]*"), "");
   reformatted = std::regex_replace(reformatted, std::regex("forearm_length_mm = 282.5"), "forearm_length_mm = 2.825e2");
   EXPECT_EQ(parse_model_config(reformatted, "b.toml").sha256, a.sha256);
-  const std::string changed = std::regex_replace(default_text(), std::regex("lambda_pre = 1.30"), "lambda_pre = 1.31");
+  const std::string changed = std::regex_replace(default_text(), std::regex("lambda_pre = [0-9.]+"), "lambda_pre = 1.4321",
+                                                 std::regex_constants::format_first_only);
+  ASSERT_NE(changed, default_text());
   EXPECT_NE(parse_model_config(changed, "c.toml").sha256, a.sha256);
 }
 
