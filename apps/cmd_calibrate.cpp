@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <exception>
+#include <functional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "equilibrium/paper_import.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/calibration.hpp"
+#include "tabulate/tabulator.hpp"
 
 namespace elbow::app {
 namespace {
@@ -22,13 +25,25 @@ struct CalibrateOptions {
   std::string paper = ELBOW_PAPER_TABLES;
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
+  std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
   bool write = false, check = false, json = false;
 };
 
-std::vector<double> range(double a, double b, double step) {
-  std::vector<double> v;
-  for (int i = 0; a + i * step <= b + 1e-9; ++i) v.push_back(a + i * step);
-  return v;
+// One thread per muscle; an exception in any of them is rethrown here after all joined.
+void run_per_muscle(std::size_t n, const std::function<void(std::size_t)>& work) {
+  std::vector<std::exception_ptr> errors(n);
+  std::vector<std::thread> workers;
+  for (std::size_t i = 0; i < n; ++i)
+    workers.emplace_back([&, i] {
+      try {
+        work(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    });
+  for (auto& w : workers) w.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 // Shape checks of issue 3: B decreasing in θ, T peaking between 105° and 125° (at α = 1).
@@ -77,7 +92,9 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_option("--muscles", opt->muscles, "muscles to calibrate")->delimiter(',');
   cmd->add_option("--max-evaluations", opt->max_evaluations, "NLopt objective evaluations per muscle")->capture_default_str();
   cmd->add_flag("--write", opt->write, "write the calibrated values into the model file");
-  cmd->add_flag("--check", opt->check, "only compare the current model with the paper on theta 10:150:10 x alpha 0:1:0.1");
+  cmd->add_flag("--check", opt->check, "only compare the current model with the paper on the --theta x --alpha grid");
+  cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
+  cmd->add_option("--alpha", opt->check_alpha, "--check: alpha axis (start:stop:step or a list)")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     for (const auto& m : opt->muscles)
@@ -88,13 +105,14 @@ void register_calibrate_command(CLI::App& app) {
     const std::size_t n = opt->muscles.size();
     nlohmann::json out = nlohmann::json::object();
     if (opt->check) {
+      const std::vector<double> theta = model::parse_axis(opt->check_theta, "theta");
+      const std::vector<double> alpha = model::parse_axis(opt->check_alpha, "alpha");
+      for (double t : theta)
+        for (double a : alpha) model::check_state_input(t, a);
       std::vector<model::Comparison> results(n);
-      std::vector<std::thread> workers;
-      for (std::size_t i = 0; i < n; ++i)
-        workers.emplace_back([&, i] {
-          results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, range(10, 150, 10), range(0, 1, 0.1));
-        });
-      for (auto& w : workers) w.join();
+      run_per_muscle(n, [&](std::size_t i) {
+        results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, theta, alpha);
+      });
       for (std::size_t i = 0; i < n; ++i) {
         if (opt->json) out[opt->muscles[i]] = comparison_json(results[i], opt->muscles[i]);
         else print_comparison(opt->muscles[i], results[i]);
@@ -105,10 +123,7 @@ void register_calibrate_command(CLI::App& app) {
     model::CalibrationOptions co;
     co.max_evaluations = opt->max_evaluations;
     std::vector<model::CalibrationResult> results(n);
-    std::vector<std::thread> workers;
-    for (std::size_t i = 0; i < n; ++i)
-      workers.emplace_back([&, i] { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
-    for (auto& w : workers) w.join();
+    run_per_muscle(n, [&](std::size_t i) { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
     std::string text = loaded.text;
     for (std::size_t i = 0; i < n; ++i) {
       const auto& r = results[i];
