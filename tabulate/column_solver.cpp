@@ -54,10 +54,7 @@ PointResult point_from(const MuscleState& s, bool fields) {
     p.force_N = p.hinge_moment_Nmm = p.contact_force_N = p.contact_normal_integral_N = kNaN;
     p.reaction_N = {kNaN, kNaN, kNaN};
   }
-  if (fields) {
-    p.fibre_stretch = s.fibre_stretch;
-    if (!s.converged) p.fibre_stretch.assign(s.fibre_stretch.size(), std::numeric_limits<float>::quiet_NaN());
-  }
+  if (fields) p.fibre_stretch = s.fibre_stretch;  // NaN already when not converged
   return p;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fe_core/errors.hpp"
 #include "fe_core/contact.hpp"
@@ -102,6 +103,16 @@ bool MuscleModel::restart_at_reference(const Eigen::VectorXd& U) {
 }
 
 MuscleState MuscleModel::measure(MuscleState st) const {
+  // A failed continuation leaves the solver at another (θ, α): nothing of it is this state's data.
+  if (!st.converged) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    st.force_N = st.hinge_moment_Nmm = st.contact_force_N = st.contact_normal_integral_N = nan;
+    st.mean_fibre_stretch_all = st.mean_fibre_stretch_muscle = st.max_penetration_mm = nan;
+    st.reaction_N = st.contact_resultant_N = Vec3::Constant(nan);
+    st.fibre_stretch.assign(std::size_t(mesh_.mesh.n_elements()) * fe::n_gauss_points,
+                            std::numeric_limits<float>::quiet_NaN());
+    return st;
+  }
   const fe::StaticSolver& s = *solver_;
   Vec3 force = Vec3::Zero();
   double moment = 0.0;
