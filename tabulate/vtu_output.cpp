@@ -1,10 +1,12 @@
 #include "tabulate/vtu_output.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 
+#include "fe_core/contact.hpp"
 #include "fe_core/errors.hpp"
 
 namespace elbow::model {
@@ -18,6 +20,20 @@ constexpr int vtk_ijk[27][3] = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {0, 
                                 {2, 1, 1}, {1, 0, 1}, {1, 2, 1}, {1, 1, 0}, {1, 1, 2}, {1, 1, 1}};
 
 }  // namespace
+
+std::vector<double> nodal_contact_pressure_MPa(const fe::StaticSolver& solver) {
+  const fe::Mesh& mesh = solver.mesh();
+  std::vector<double> p(mesh.n_nodes(), 0.0);
+  if (!solver.contact_enabled()) return p;
+  const std::vector<fe::FaceContactResult> results = solver.contact_faces();
+  const std::vector<fe::BoundaryFace>& faces = solver.contact().faces;
+  for (std::size_t i = 0; i < faces.size() && i < results.size(); ++i)
+    for (int q = 0; q < fe::n_face_points; ++q) {
+      const int node = mesh.elements[faces[i].element][faces[i].local_nodes[q]];
+      p[node] = std::max(p[node], results[i].traction_MPa[q]);
+    }
+  return p;
+}
 
 int vtk_to_hex27(int k) { return vtk_ijk[k][0] + 3 * vtk_ijk[k][1] + 9 * vtk_ijk[k][2]; }
 

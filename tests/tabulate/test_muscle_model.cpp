@@ -1,9 +1,12 @@
 // Coarse-mesh solves of both muscles at one state: converged, forces of the right sign
 // and plausible size, and the continuation reaches the requested (θ, α).
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "fe_core/errors.hpp"
 #include "tabulate/muscle_model.hpp"
+#include "tabulate/vtu_output.hpp"
 
 using namespace elbow::model;
 
@@ -73,10 +76,17 @@ TEST(MuscleModel, TricepsWrapsTheHumerusInFlexionBicepsIsFreeAtNinety) {
                        s.contact_force_N();
   EXPECT_LT(balance.norm(), 1e-6 * t.force_N);
 
+  // The VTU's nodal contact pressure shows where the muscle touches, and only there.
+  const std::vector<double> pressure = nodal_contact_pressure_MPa(s);
+  EXPECT_GT(*std::max_element(pressure.begin(), pressure.end()), 0.0);
+  EXPECT_GT(std::count(pressure.begin(), pressure.end(), 0.0), 0);
+
   MuscleModel free_triceps(config, "triceps", false);
   const MuscleState tf = free_triceps.solve(150.0, 1.0);
   ASSERT_TRUE(tf.converged) << tf.failure;
   EXPECT_EQ(tf.contact_force_N, 0.0);
+  const std::vector<double> no_pressure = nodal_contact_pressure_MPa(free_triceps.solver());
+  EXPECT_EQ(*std::max_element(no_pressure.begin(), no_pressure.end()), 0.0);
   EXPECT_GT(std::abs(tf.force_N - t.force_N), 1e-3 * t.force_N);
 
   MuscleModel biceps(config, "biceps");
