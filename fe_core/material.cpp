@@ -206,25 +206,15 @@ double MuscleLaw::fibre_stretch(const TissuePoint& point, const Mat3& C) const {
 
 namespace {
 
-// Voigt index pairs, order 11, 22, 33, 12, 23, 13 (material.hpp).
-constexpr int kVi[6] = {0, 1, 2, 0, 1, 0};
-constexpr int kVj[6] = {0, 1, 2, 1, 2, 2};
-
-Vec6 voigt(const Mat3& A) {
-  Vec6 v;
-  for (int I = 0; I < 6; ++I) v(I) = A(kVi[I], kVj[I]);
-  return v;
-}
-
 // With engineering shear strains, D_IJ = ℂ_ijkl for I = (ij), J = (kl) exactly when ℂ has
 // minor symmetries (the shear factor 2 of E_v absorbs ℂ_ijkl + ℂ_ijlk). So every tensor
 // below is written in its minor-symmetric form and copied entry by entry.
 // (A ⊙ A)_ijkl = ½ (A_ik A_jl + A_il A_jk); ∂C⁻¹/∂C = -C⁻¹ ⊙ C⁻¹ in minor-symmetric form.
 void add_odot(Mat6& D, double a, const Mat3& A) {
   for (int I = 0; I < 6; ++I) {
-    const int i = kVi[I], j = kVj[I];
+    const int i = voigt_i[I], j = voigt_j[I];
     for (int J = 0; J < 6; ++J) {
-      const int k = kVi[J], l = kVj[J];
+      const int k = voigt_i[J], l = voigt_j[J];
       D(I, J) += a * 0.5 * (A(i, k) * A(j, l) + A(i, l) * A(j, k));
     }
   }
@@ -290,7 +280,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
 
   Mat6 D_iso = Mat6::Zero();
   if (request.tangent) {
-    const Vec6 vI = voigt(Id), v2 = voigt(dI2), v3 = voigt(dI3), vCi = voigt(Ci);
+    const Vec6 vI = to_voigt(Id), v2 = to_voigt(dI2), v3 = to_voigt(dI3), vCi = to_voigt(Ci);
     D_iso = 4.0 * (psi13 * (vI * v3.transpose() + v3 * vI.transpose()) +
                    psi23 * (v2 * v3.transpose() + v3 * v2.transpose()) + psi33 * (v3 * v3.transpose()));
     // ∂²I2/∂C∂C = I⊗I - 𝕀 and ∂²I3/∂C∂C = I3 (C⁻¹⊗C⁻¹ - C⁻¹⊙C⁻¹) (Holzapfel ch. 6).
@@ -309,7 +299,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
   const double lambda = lambda_pre * std::sqrt(I4);
   r.fibre_stretch = lambda;
   const Mat3 M = point.a0 * point.a0.transpose();
-  const Vec6 vM = voigt(M);
+  const Vec6 vM = to_voigt(M);
   const double lp2 = lambda_pre * lambda_pre;
 
   const double w_pas = 1.0 - point.gamma_ST;             // paper eq. 13

@@ -19,6 +19,12 @@ using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
+// Voigt index pairs in the order above, shared by every kernel.
+inline constexpr int voigt_i[6] = {0, 1, 2, 0, 1, 0};
+inline constexpr int voigt_j[6] = {0, 1, 2, 1, 2, 2};
+// A symmetric tensor as a stress-like Voigt vector (no factor 2 on the shears).
+inline Vec6 to_voigt(const Mat3& A) { return {A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)}; }
+
 // Table 1 of the paper (MPa unless noted) plus the fibre pre-stretch of MODEL.md §4.
 struct MuscleParams {
   double c1_M_MPa, c2_M_MPa, c3_M_MPa, c4_M;  // muscle tissue

@@ -8,12 +8,6 @@ namespace {
 
 using Mat6x81 = Eigen::Matrix<double, 6, n_element_u_dofs>;
 
-// Voigt pairs in the order 11, 22, 33, 12, 23, 13 (material.hpp).
-constexpr int voigt_i[6] = {0, 1, 2, 0, 1, 0};
-constexpr int voigt_j[6] = {0, 1, 2, 1, 2, 2};
-
-inline Vec6 to_voigt_stress(const Mat3& A) { return {A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)}; }
-
 // δE_v = B δu with δE = sym(Fᵀ ∇₀δu) and engineering shears (Bonet & Wood, ch. 7).
 inline void strain_displacement(const Mat3& F, const Mat27x3& G, Mat6x81& B) {
   for (int a = 0; a < n_hex27_nodes; ++a) {
@@ -71,8 +65,8 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
     const Mat3 S = m.S - p_g * J * Ci;  // S_total = S_material − p J C⁻¹ (paper eq. 3)
 
     strain_displacement(F, G, B);
-    const Vec6 Sv = to_voigt_stress(S);
-    const Vec6 Civ = to_voigt_stress(Ci);
+    const Vec6 Sv = to_voigt(S);
+    const Vec6 Civ = to_voigt(Ci);
     R.head<n_element_u_dofs>().noalias() += (B.transpose() * Sv) * dV;
     const Eigen::Matrix<double, n_element_u_dofs, 1> BtCi = B.transpose() * Civ;
     R.tail<n_hex8_nodes>() -= (J - 1.0) * dV * rule.Np[g];  // −∫ δp (J − 1) dV
