@@ -55,8 +55,8 @@ struct NewtonOptions {
   // Solve each Newton system by GMRES preconditioned with the last LU factors while that
   // converges in krylov_max_iterations to krylov_rel_tol; refactorise otherwise.
   bool reuse_factorization = true;
-  int krylov_max_iterations = 6;  // each step costs ~0.1 of a factorisation
-  double krylov_rel_tol = 1e-12;
+  int krylov_max_iterations = 20;  // each step (LU solve + product) costs ~0.04 of a factorisation
+  double krylov_rel_tol = 1e-10;  // far below what Newton needs to stay quadratic
 };
 
 struct NewtonReport {

@@ -124,15 +124,49 @@ Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::stri
 ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state)
     : muscle_(muscle), reference_(reference_state), model_(config, kMuscleNames.at(std::size_t(muscle))) {}
 
+void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
+                                 const std::vector<bool>& wanted, const std::vector<double>& alpha, bool fields,
+                                 const Emit& emit) {
+  if (wanted.size() != theta_indices.size()) throw std::logic_error("solve_segment: wanted of the wrong size");
+  const std::string name = kMuscleNames[std::size_t(muscle_)];
+  std::size_t last = theta_indices.size();
+  while (last > 0 && !wanted[last - 1]) --last;
+  if (last == 0) return;
+  if (!model_.restart_at(reference_, model_.config().reference_angle_deg))
+    throw NotConverged(name + ": cached reference state did not converge");
+  Eigen::VectorXd chain = reference_;  // converged α = 0 state the next chain step starts from
+  double chain_theta = model_.config().reference_angle_deg;
+  const int n_elements = model_.mesh().mesh.n_elements();
+  for (std::size_t k = 0; k < last; ++k) {
+    const double theta = theta_axis.at(std::size_t(theta_indices[k]));
+    if (k > 0 && !model_.restart_at(chain, chain_theta))
+      throw NotConverged(name + ": chain state at " + std::to_string(chain_theta) + " deg did not re-converge");
+    const MuscleState at_zero = model_.solve(theta, 0.0);
+    chain = model_.solver().state();  // the last converged state, also when this step failed
+    chain_theta = model_.theta_deg();
+    if (!wanted[k]) continue;
+    ColumnResult c;
+    c.muscle = muscle_;
+    c.theta_index = theta_indices[k];
+    c.n_elements = fields ? n_elements : 0;
+    for (double a : alpha) {
+      if (!at_zero.converged)
+        c.points.push_back(point_from(at_zero, fields));  // no α = 0 state here: nothing to rise from
+      else if (a == 0.0)
+        c.points.push_back(point_from(at_zero, fields));
+      else
+        c.points.push_back(point_from(model_.solve(theta, a), fields));
+    }
+    emit(std::move(c));
+  }
+}
+
 ColumnResult ColumnSolver::solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields) {
-  ColumnResult c;
-  c.muscle = muscle_;
-  c.theta_index = theta_index;
-  c.n_elements = fields ? model_.mesh().mesh.n_elements() : 0;
-  if (!model_.restart_at_reference(reference_))
-    throw NotConverged(std::string(kMuscleNames[std::size_t(muscle_)]) + ": cached reference state did not converge");
-  for (double a : alpha) c.points.push_back(point_from(model_.solve(theta_deg, a), fields));
-  return c;
+  std::vector<double> axis(std::size_t(theta_index) + 1, 0.0);
+  axis[std::size_t(theta_index)] = theta_deg;
+  ColumnResult out;
+  solve_segment({theta_index}, axis, {true}, alpha, fields, [&](ColumnResult c) { out = std::move(c); });
+  return out;
 }
 
 }  // namespace elbow::model

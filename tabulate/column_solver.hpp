@@ -1,11 +1,16 @@
 #pragma once
-// The tabulator's unit of work: one muscle's θ column, α rising, warm-started point to point
-// (MODEL.md §5). Every column starts from the same converged reference state (θ₀, α = 0,
-// full pre-stretch), so a column's numbers do not depend on which thread or rank solved it or
-// what it solved before: tables are bit-identical for any thread or rank count.
+// The tabulator's unit of work (MODEL.md §5 continuation): a segment, i.e. a run of one
+// muscle's θ nodes walked away from θ₀. The segment's α = 0 states form a chain: the first is
+// reached from the converged reference state (θ₀, α = 0, full pre-stretch), every next one from
+// the previous one; each node's α column rises from its α = 0 state. Every chain step and every
+// column begins by re-solving at the stored chain state (fresh factorisation), so a column's
+// numbers depend only on the job's fixed segment layout, never on which thread or rank solved
+// it, what it solved before, or whether earlier columns were skipped on --resume: tables are
+// bit-identical for any thread or rank count.
 // A finished column has a byte encoding shared by the checkpoint file and MPI messages.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,11 +52,20 @@ ColumnResult decode_column(std::string_view bytes);
 Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle);
 
 // Owns one muscle's FE model (the solver is not shareable between threads) and solves
-// columns with it, each restarted at the reference state.
+// segments with it, each restarted at the reference state.
 class ColumnSolver {
  public:
   ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state);
 
+  using Emit = std::function<void(ColumnResult)>;
+  // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and,
+  // for every k with wanted[k], solves that node's α column and hands it to emit. The walk
+  // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
+  // non-converged column and the walk goes on from the last converged chain state.
+  void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
+                     const std::vector<bool>& wanted, const std::vector<double>& alpha, bool fields,
+                     const Emit& emit);
+  // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
  private:

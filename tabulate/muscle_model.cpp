@@ -91,12 +91,12 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
   return measure(std::move(st));
 }
 
-bool MuscleModel::restart_at_reference(const Eigen::VectorXd& U) {
+bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg) {
   solver_->set_state(U);
-  solver_->apply_load(load_at(config_.reference_angle_deg, 0.0, 1.0));
+  solver_->apply_load(load_at(theta_deg, 0.0, 1.0));
   // One assembly and factorisation at U: refreshes the residual (reactions) and the LU.
   const fe::NewtonReport rep = solver_->newton();
-  theta_deg_ = config_.reference_angle_deg;
+  theta_deg_ = theta_deg;
   alpha_ = 0.0;
   prestretch_share_ = 1.0;
   return rep.converged;

@@ -45,11 +45,15 @@ class MuscleModel {
   // converged state and the returned state says converged = false.
   MuscleState solve(double theta_deg, double alpha);
 
-  // Puts the model at the converged reference state U (θ₀, α = 0, full pre-stretch) solved
-  // by another model of the same muscle, so that every restart leaves the solver in the same
-  // state (including its factorisation) whatever it solved before: the tabulator's columns
-  // then do not depend on which thread or rank ran them. Returns false if U is not converged.
-  bool restart_at_reference(const Eigen::VectorXd& U);
+  // Puts the model at a converged state U at (θ, α = 0, full pre-stretch), e.g. the reference
+  // state at θ₀ solved by another model of the same muscle, and re-solves there, so that every
+  // restart leaves the solver in the same state (including its factorisation) whatever it
+  // solved before: the tabulator's columns then do not depend on which thread or rank ran
+  // them. Returns false if U is not converged there.
+  bool restart_at(const Eigen::VectorXd& U, double theta_deg);
+  bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg); }
+
+  const ModelConfig& config() const { return config_; }
 
   const fe::StaticSolver& solver() const { return *solver_; }
   const MuscleMesh& mesh() const { return mesh_; }

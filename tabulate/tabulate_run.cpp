@@ -159,9 +159,19 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   std::string todo_bytes = encode_ids(todo);
   ranks.broadcast(todo_bytes);
   todo = decode_ids(todo_bytes);
-  std::vector<ColumnId> mine;
-  for (std::size_t k = std::size_t(ranks.rank()); k < todo.size(); k += std::size_t(ranks.size()))
-    mine.push_back(todo[k]);
+  // Every rank plans the same segments from the same job and list and deals them out the same
+  // way: most expensive first, each to the rank with the least work so far.
+  std::vector<SegmentWork> mine;
+  {
+    std::vector<double> load(std::size_t(ranks.size()), 0.0);
+    for (SegmentWork& w : plan_segments(job, todo)) {
+      const auto r = std::size_t(std::min_element(load.begin(), load.end()) - load.begin());
+      load[r] += w.cost;
+      if (int(r) == ranks.rank()) mine.push_back(std::move(w));
+    }
+  }
+  std::size_t n_mine = 0;
+  for (const SegmentWork& w : mine) n_mine += w.n_wanted();
   const std::size_t n_columns = done.size() + todo.size();
 
   TabulateSummary summary;
@@ -192,7 +202,7 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
     } else {
       while (!pool.all_collected())
         for (const ColumnResult& c : pool.collect(poll)) ranks.send_to_root(encode_column(c));
-      summary.columns_solved = mine.size();
+      summary.columns_solved = n_mine;
       return summary;
     }
   }

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "equilibrium/lever_arms.hpp"
@@ -95,7 +96,9 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  h << "elbow tabulate checkpoint 1\n"
+  // Version 2: columns come from segment chains (job_segments), not each from θ₀.
+  h << "elbow tabulate checkpoint 2\n"
+    << "segment_columns = " << kSegmentColumns << "\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"
@@ -104,23 +107,65 @@ std::string TabulationJob::checkpoint_header() const {
   return h.str();
 }
 
+std::vector<Segment> job_segments(const TabulationJob& job) {
+  const double theta0 = job.model.config.reference_angle_deg;
+  // Each side of θ₀ in walking order: upward from the first node ≥ θ₀, downward below it.
+  std::vector<int> up, down;
+  for (int i = 0; i < int(job.theta_deg.size()); ++i)
+    if (job.theta_deg[std::size_t(i)] >= theta0) up.push_back(i);
+  for (int i = int(job.theta_deg.size()) - 1; i >= 0; --i)
+    if (job.theta_deg[std::size_t(i)] < theta0) down.push_back(i);
+  std::vector<Segment> segments;
+  for (int m = 0; m < 2; ++m) {
+    if (!job.compute[std::size_t(m)]) continue;
+    for (const std::vector<int>* side : {&up, &down})
+      for (std::size_t k = 0; k < side->size(); k += kSegmentColumns) {
+        Segment seg;
+        seg.muscle = m;
+        const std::size_t end = std::min(side->size(), k + kSegmentColumns);
+        seg.theta_indices.assign(side->begin() + std::ptrdiff_t(k), side->begin() + std::ptrdiff_t(end));
+        segments.push_back(std::move(seg));
+      }
+  }
+  return segments;
+}
+
 std::vector<ColumnId> job_columns(const TabulationJob& job) {
   std::vector<ColumnId> cols;
-  for (int i = 0; i < int(job.theta_deg.size()); ++i)
-    for (int m = 0; m < 2; ++m)
-      if (job.compute[std::size_t(m)]) cols.push_back({m, i});
-  const double theta0 = job.model.config.reference_angle_deg;
-  std::stable_sort(cols.begin(), cols.end(), [&](const ColumnId& a, const ColumnId& b) {
-    return std::abs(job.theta_deg[std::size_t(a.theta_index)] - theta0) >
-           std::abs(job.theta_deg[std::size_t(b.theta_index)] - theta0);
-  });
+  for (const Segment& s : job_segments(job))
+    for (int i : s.theta_indices) cols.push_back({s.muscle, i});
   return cols;
 }
 
-ColumnPool::ColumnPool(const TabulationJob& job, std::vector<ColumnId> columns, int threads)
-    : job_(job), columns_(std::move(columns)) {
-  const int n = std::max(1, std::min<int>(threads, int(columns_.size())));
-  for (int t = 0; t < n && !columns_.empty(); ++t) threads_.emplace_back([this] { work(); });
+std::size_t SegmentWork::n_wanted() const { return std::size_t(std::count(wanted.begin(), wanted.end(), true)); }
+
+std::vector<SegmentWork> plan_segments(const TabulationJob& job, const std::vector<ColumnId>& todo) {
+  const std::set<ColumnId> want(todo.begin(), todo.end());
+  const double theta0 = job.model.config.reference_angle_deg;
+  std::vector<SegmentWork> out;
+  for (Segment& s : job_segments(job)) {
+    SegmentWork w;
+    for (int i : s.theta_indices) w.wanted.push_back(want.count(ColumnId{s.muscle, i}) > 0);
+    const std::size_t n = w.n_wanted();
+    if (n == 0) continue;
+    // Measured on the default mesh, in point solves: ≈ 0.25 per degree of the walk from θ₀ to
+    // the first node, 0.5 per chain step, one per α point.
+    std::size_t last = w.wanted.size();
+    while (!w.wanted[last - 1]) --last;
+    w.cost = 0.25 * std::abs(job.theta_deg[std::size_t(s.theta_indices.front())] - theta0) + 0.5 * double(last) +
+             double(n * job.alpha.size());
+    w.segment = std::move(s);
+    out.push_back(std::move(w));
+  }
+  std::stable_sort(out.begin(), out.end(), [](const SegmentWork& a, const SegmentWork& b) { return a.cost > b.cost; });
+  return out;
+}
+
+ColumnPool::ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads)
+    : job_(job), work_(std::move(segments)) {
+  for (const SegmentWork& w : work_) n_columns_ += w.n_wanted();
+  const int n = std::max(1, std::min<int>(threads, int(work_.size())));
+  for (int t = 0; t < n && !work_.empty(); ++t) threads_.emplace_back([this] { work(); });
 }
 
 ColumnPool::~ColumnPool() {
@@ -143,20 +188,25 @@ void ColumnPool::work() {
   try {
     std::array<std::unique_ptr<ColumnSolver>, 2> solvers;
     while (true) {
-      ColumnId id;
+      const SegmentWork* w = nullptr;
       {
         std::lock_guard lock(mutex_);
-        if (stop_ || error_ || next_ >= columns_.size()) return;
-        id = columns_[next_++];
+        if (stop_ || error_ || next_ >= work_.size()) return;
+        w = &work_[next_++];
       }
-      auto& solver = solvers[std::size_t(id.muscle)];
-      if (!solver) solver = std::make_unique<ColumnSolver>(job_.model.config, id.muscle, reference_state(id.muscle));
-      ColumnResult r = solver->solve(id.theta_index, job_.theta_deg[std::size_t(id.theta_index)], job_.alpha, job_.fields);
-      {
-        std::lock_guard lock(mutex_);
-        finished_.push_back(std::move(r));
-      }
-      ready_.notify_one();
+      const int m = w->segment.muscle;
+      auto& solver = solvers[std::size_t(m)];
+      if (!solver) solver = std::make_unique<ColumnSolver>(job_.model.config, m, reference_state(m));
+      solver->solve_segment(w->segment.theta_indices, job_.theta_deg, w->wanted, job_.alpha, job_.fields,
+                            [this](ColumnResult r) {
+                              {
+                                std::lock_guard lock(mutex_);
+                                finished_.push_back(std::move(r));
+                              }
+                              ready_.notify_one();
+                            });
+      std::lock_guard lock(mutex_);
+      if (stop_) return;
     }
   } catch (...) {
     {

@@ -33,16 +33,35 @@ struct ColumnId {
   auto operator<=>(const ColumnId&) const = default;
 };
 
-// The job's columns, longest first (continuation from θ₀ costs more the farther θ is), so
-// that the threads and ranks finish together.
+// The job's columns in a fixed order (by segment, see below).
 std::vector<ColumnId> job_columns(const TabulationJob& job);
 
-// Solves columns on `threads` std::threads; each thread owns one model per muscle. The
+// A run of at most kSegmentColumns consecutive θ nodes of one muscle on one side of θ₀,
+// ordered away from θ₀ (see column_solver.hpp). The layout depends on the job alone.
+inline constexpr int kSegmentColumns = 12;
+struct Segment {
+  int muscle = 0;
+  std::vector<int> theta_indices;
+};
+std::vector<Segment> job_segments(const TabulationJob& job);
+
+// A segment with the columns still to solve; cost is an estimate in point solves.
+struct SegmentWork {
+  Segment segment;
+  std::vector<bool> wanted;
+  double cost = 0.0;
+  std::size_t n_wanted() const;
+};
+// The segments holding any of `todo`, most expensive first, so that threads and ranks finish
+// together.
+std::vector<SegmentWork> plan_segments(const TabulationJob& job, const std::vector<ColumnId>& todo);
+
+// Solves segments on `threads` std::threads; each thread owns one model per muscle. The
 // caller's thread collects the finished columns (and may write checkpoints, talk MPI, draw
 // progress) while the workers run.
 class ColumnPool {
  public:
-  ColumnPool(const TabulationJob& job, std::vector<ColumnId> columns, int threads);
+  ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads);
   ~ColumnPool();
   ColumnPool(const ColumnPool&) = delete;
   ColumnPool& operator=(const ColumnPool&) = delete;
@@ -50,15 +69,15 @@ class ColumnPool {
   // Columns finished since the last call, after waiting up to `timeout` for the first one.
   // Rethrows the exception of a failed worker.
   std::vector<ColumnResult> collect(std::chrono::milliseconds timeout);
-  bool all_collected() const { return collected_ == columns_.size(); }
+  bool all_collected() const { return collected_ == n_columns_; }
 
  private:
   void work();
   const Eigen::VectorXd& reference_state(int muscle);
 
   const TabulationJob& job_;
-  std::vector<ColumnId> columns_;
-  std::size_t next_ = 0, collected_ = 0;
+  std::vector<SegmentWork> work_;
+  std::size_t n_columns_ = 0, next_ = 0, collected_ = 0;
   std::array<std::once_flag, 2> reference_once_;
   std::array<Eigen::VectorXd, 2> reference_;
   std::mutex mutex_;

@@ -122,7 +122,7 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
 }
 
 TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
-  const std::string header = "elbow tabulate checkpoint 1\nmodel_sha256 = abc\n";
+  const std::string header = "elbow tabulate checkpoint 2\nmodel_sha256 = abc\n";
   const std::string path = (dir_ / "t.ckpt").string();
   {
     CheckpointWriter w = CheckpointWriter::create(path, header);
@@ -156,9 +156,9 @@ TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
   }
   EXPECT_EQ(read_checkpoint(path, header).records.size(), 2u);
 
-  EXPECT_THROW(read_checkpoint(path, "elbow tabulate checkpoint 1\nmodel_sha256 = def\n"), elbow::InputError);
+  EXPECT_THROW(read_checkpoint(path, "elbow tabulate checkpoint 2\nmodel_sha256 = def\n"), elbow::InputError);
   try {
-    read_checkpoint(path, "elbow tabulate checkpoint 1\nmodel_sha256 = def\n");
+    read_checkpoint(path, "elbow tabulate checkpoint 2\nmodel_sha256 = def\n");
   } catch (const elbow::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("model_sha256"), std::string::npos) << e.what();
   }
@@ -190,15 +190,17 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
   // A matching checkpoint with two finished columns (and a torn third): only the rest is solved.
   TabulationJob job = job_other;
   job.alpha = parse_axis(o.alpha, "a");
-  const auto columns = job_columns(job);
-  {
+  const std::vector<Segment> segments = job_segments(job);
+  {  // the first two columns of the first segment, as a run killed after them left them
+    const Segment& first = segments.at(0);
+    ASSERT_GE(first.theta_indices.size(), 2u);
     CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
-    for (int k = 0; k < 2; ++k) {
-      ColumnSolver solver(job.model.config, columns[std::size_t(k)].muscle,
-                          solve_reference_state(job.model.config, kMuscleNames[std::size_t(columns[std::size_t(k)].muscle)]));
-      w.append(encode_column(solver.solve(columns[std::size_t(k)].theta_index,
-                                          job.theta_deg[std::size_t(columns[std::size_t(k)].theta_index)], job.alpha, false)));
-    }
+    ColumnSolver solver(job.model.config, first.muscle,
+                        solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
+    std::vector<bool> wanted(first.theta_indices.size(), false);
+    wanted[0] = wanted[1] = true;
+    solver.solve_segment(first.theta_indices, job.theta_deg, wanted, job.alpha, false,
+                         [&](ColumnResult c) { w.append(encode_column(c)); });
   }
   std::ofstream(checkpoint_path(o.out_path), std::ios::binary | std::ios::app) << "\x05\x00\x00";
   const TabulateSummary s = run_tabulation(resume);
