@@ -19,6 +19,10 @@ void register_tabulate_command(CLI::App& app) {
   cmd->add_option("--theta", opt->theta, "elbow angles (deg): start:stop:step or a comma list")->capture_default_str();
   cmd->add_option("--alpha", opt->alpha, "activations: start:stop:step or a comma list")->capture_default_str();
   cmd->add_flag("--fields", opt->fields, "also store the fibre stretch at every Gauss point");
+  cmd->add_flag("--no-contact", opt->no_contact,
+                "also solve every point without contact: force_no_contact_N, converged_no_contact (paper Fig. 10)");
+  cmd->add_flag("--no-contact-fields", opt->no_contact_fields,
+                "also store the fibre stretch of the solves without contact (implies --no-contact)");
   cmd->add_option("--threads", opt->threads, "worker threads per process (default: one per core, 1 under MPI)");
   cmd->add_flag("--resume", opt->resume, "continue from the checkpoint of an interrupted run");
   cmd->add_flag("--only-changed", opt->only_changed, "recompute only muscles whose parameters differ from --from");

@@ -84,6 +84,10 @@ void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& 
   optional(m.hinge_moment_Nmm.rows(), m.hinge_moment_Nmm.cols(), "hinge_moment_Nmm");
   optional(m.residual_norm.rows(), m.residual_norm.cols(), "residual_norm");
   optional(m.newton_iterations.rows(), m.newton_iterations.cols(), "newton_iterations");
+  optional(m.force_no_contact_N.rows(), m.force_no_contact_N.cols(), "force_no_contact_N");
+  optional(m.converged_no_contact.rows(), m.converged_no_contact.cols(), "converged_no_contact");
+  if ((m.force_no_contact_N.size() > 0) != (m.converged_no_contact.size() > 0))
+    fail(label, "/" + muscle + "/force_no_contact_N and converged_no_contact must come together");
   if (m.reaction_N.size() > 0 &&
       (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
     fail(label, "/" + muscle + "/reaction_N does not have shape " + want + "x3");
@@ -218,8 +222,11 @@ MuscleTable read_muscle(hid_t file, const std::string& muscle, const std::string
   for (auto [name, target] : {std::pair{"contact_force_N", &m.contact_force_N},
                               std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
                               std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
-                              std::pair{"residual_norm", &m.residual_norm}})
+                              std::pair{"residual_norm", &m.residual_norm},
+                              std::pair{"force_no_contact_N", &m.force_no_contact_N}})
     if (path_exists(file, g + name)) *target = read_matrix<RowMatrixXd>(file, g + name, H5T_NATIVE_DOUBLE, label);
+  if (path_exists(file, g + "converged_no_contact"))
+    m.converged_no_contact = read_matrix<RowMatrixXu8>(file, g + "converged_no_contact", H5T_NATIVE_UINT8, label);
   if (path_exists(file, g + "newton_iterations"))
     m.newton_iterations = read_matrix<RowMatrixXi32>(file, g + "newton_iterations", H5T_NATIVE_INT32, label);
   std::vector<double> reaction;
@@ -329,10 +336,14 @@ class Writer {
     for (auto [field, source] : {std::pair{"contact_force_N", &m.contact_force_N},
                                  std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
                                  std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
-                                 std::pair{"residual_norm", &m.residual_norm}})
+                                 std::pair{"residual_norm", &m.residual_norm},
+                                 std::pair{"force_no_contact_N", &m.force_no_contact_N}})
       if (source->size() > 0)
         dataset(g + field, {hsize_t(source->rows()), hsize_t(source->cols())}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                 source->data());
+    if (m.converged_no_contact.size() > 0)
+      dataset(g + "converged_no_contact", {hsize_t(m.converged_no_contact.rows()), hsize_t(m.converged_no_contact.cols())},
+              H5T_STD_U8LE, H5T_NATIVE_UINT8, m.converged_no_contact.data());
     if (m.newton_iterations.size() > 0)
       dataset(g + "newton_iterations", {hsize_t(m.newton_iterations.rows()), hsize_t(m.newton_iterations.cols())},
               H5T_STD_I32LE, H5T_NATIVE_INT32, m.newton_iterations.data());

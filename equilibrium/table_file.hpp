@@ -31,6 +31,10 @@ struct MuscleTable {
   int n_elements = 0;      // of the fibre fields; 0 when absent
   std::vector<float> fibre_stretch;             // [n_theta, n_alpha, n_elements, 27] flattened, or empty
   std::vector<float> fibre_stretch_no_contact;  // same shape, from solves without contact, or empty
+  // Extra (allowed by MODEL.md §9): the same grid solved without contact (paper Fig. 10),
+  // [n_theta, n_alpha]; the force is NaN where converged_no_contact is 0. Empty when absent.
+  RowMatrixXd force_no_contact_N;
+  RowMatrixXu8 converged_no_contact;
 };
 
 // Sampled lever arms; source is "paper-polynomial" or "model-geometry".

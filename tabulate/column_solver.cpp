@@ -9,7 +9,7 @@
 namespace elbow::model {
 namespace {
 
-constexpr std::uint32_t kColumnMagic = 0x314c4f43;  // "COL1"
+constexpr std::uint32_t kColumnMagic = 0x324c4f43;  // "COL2"
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 template <typename T>
@@ -73,15 +73,25 @@ std::string encode_column(const ColumnResult& c) {
   put(out, std::int32_t(c.theta_index));
   put(out, std::int32_t(c.n_elements));
   put(out, std::int32_t(c.points.size()));
+  put(out, std::uint8_t((c.fields ? 1 : 0) | (c.no_contact ? 2 : 0) | (c.no_contact_fields ? 4 : 0)));
   const std::size_t n_field = std::size_t(c.n_elements) * 27;
+  auto put_field = [&](const std::vector<float>& f, bool present) {
+    if (!present) return;
+    if (f.size() != n_field) throw std::logic_error("encode_column: fibre field of the wrong size");
+    out.append(reinterpret_cast<const char*>(f.data()), n_field * sizeof(float));
+  };
   for (const PointResult& p : c.points) {
     put(out, p.converged);
     put(out, p.newton_iterations);
     for (double v : {p.force_N, p.hinge_moment_Nmm, p.residual_N, p.contact_force_N, p.contact_normal_integral_N,
                      p.reaction_N[0], p.reaction_N[1], p.reaction_N[2]})
       put(out, v);
-    if (p.fibre_stretch.size() != n_field) throw std::logic_error("encode_column: fibre field of the wrong size");
-    out.append(reinterpret_cast<const char*>(p.fibre_stretch.data()), n_field * sizeof(float));
+    put_field(p.fibre_stretch, c.fields);
+    if (c.no_contact) {
+      put(out, p.converged_no_contact);
+      put(out, p.force_no_contact_N);
+    }
+    put_field(p.fibre_stretch_no_contact, c.no_contact_fields);
   }
   return out;
 }
@@ -97,6 +107,17 @@ ColumnResult decode_column(std::string_view bytes) {
   if (c.muscle < 0 || c.muscle >= int(kMuscleNames.size()) || c.theta_index < 0 || c.n_elements < 0 || n_points < 0 ||
       std::size_t(n_points) > bytes.size())
     throw InputError("column record has an invalid header");
+  const auto flags = r.get<std::uint8_t>();
+  c.fields = flags & 1;
+  c.no_contact = flags & 2;
+  c.no_contact_fields = flags & 4;
+  if (flags > 7 || (c.fields || c.no_contact_fields) != (c.n_elements > 0) || (c.no_contact_fields && !c.no_contact))
+    throw InputError("column record has invalid flags");
+  auto get_field = [&](std::vector<float>& f, bool present) {
+    if (!present) return;
+    f.resize(std::size_t(c.n_elements) * 27);
+    r.take(f.data(), f.size() * sizeof(float));
+  };
   c.points.resize(std::size_t(n_points));
   for (PointResult& p : c.points) {
     p.converged = r.get<std::uint8_t>();
@@ -107,56 +128,95 @@ ColumnResult decode_column(std::string_view bytes) {
     p.contact_force_N = r.get<double>();
     p.contact_normal_integral_N = r.get<double>();
     for (double& v : p.reaction_N) v = r.get<double>();
-    p.fibre_stretch.resize(std::size_t(c.n_elements) * 27);
-    r.take(p.fibre_stretch.data(), p.fibre_stretch.size() * sizeof(float));
+    get_field(p.fibre_stretch, c.fields);
+    if (c.no_contact) {
+      p.converged_no_contact = r.get<std::uint8_t>();
+      p.force_no_contact_N = r.get<double>();
+    }
+    get_field(p.fibre_stretch_no_contact, c.no_contact_fields);
   }
   if (!r.at_end()) throw InputError("column record has trailing bytes");
   return c;
 }
 
-Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle) {
-  MuscleModel m(config, muscle);
+Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle, bool contact) {
+  MuscleModel m(config, muscle, contact);
   const MuscleState s = m.solve(config.reference_angle_deg, 0.0);
-  if (!s.converged) throw NotConverged(muscle + ": reference state (pre-stretch at theta_0) failed: " + s.failure);
+  if (!s.converged)
+    throw NotConverged(muscle + ": reference state (pre-stretch at theta_0" + (contact ? "" : ", no contact") +
+                       ") failed: " + s.failure);
   return m.solver().state();
 }
 
-ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state)
-    : muscle_(muscle), reference_(reference_state), model_(config, kMuscleNames.at(std::size_t(muscle))) {}
+bool ColumnSolver::Walker::start() {
+  chain = reference;
+  chain_theta = model.config().reference_angle_deg;
+  return model.restart_at(chain, chain_theta);
+}
+
+bool ColumnSolver::Walker::step(double theta_deg, MuscleState& at_zero) {
+  at_zero = model.solve(theta_deg, 0.0);
+  chain = model.solver().state();  // the last converged state, also when this step failed
+  chain_theta = model.theta_deg();
+  return at_zero.converged;
+}
+
+bool ColumnSolver::Walker::resume() { return model.restart_at(chain, chain_theta); }
+
+ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state,
+                           const Eigen::VectorXd* no_contact_reference)
+    : muscle_(muscle) {
+  const std::string name = kMuscleNames.at(std::size_t(muscle));
+  contact_.reset(new Walker{MuscleModel(config, name, true), reference_state, {}, 0.0});
+  if (no_contact_reference) free_.reset(new Walker{MuscleModel(config, name, false), *no_contact_reference, {}, 0.0});
+}
 
 void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
-                                 const std::vector<bool>& wanted, const std::vector<double>& alpha, bool fields,
-                                 const Emit& emit) {
+                                 const std::vector<bool>& wanted, const std::vector<double>& alpha,
+                                 const ColumnOutputs& out, const Emit& emit) {
   if (wanted.size() != theta_indices.size()) throw std::logic_error("solve_segment: wanted of the wrong size");
+  const bool no_contact = out.no_contact || out.no_contact_fields;
+  if (no_contact && !free_) throw std::logic_error("solve_segment: no-contact outputs need a no-contact reference");
   const std::string name = kMuscleNames[std::size_t(muscle_)];
   std::size_t last = theta_indices.size();
   while (last > 0 && !wanted[last - 1]) --last;
   if (last == 0) return;
-  if (!model_.restart_at(reference_, model_.config().reference_angle_deg))
-    throw NotConverged(name + ": cached reference state did not converge");
-  Eigen::VectorXd chain = reference_;  // converged α = 0 state the next chain step starts from
-  double chain_theta = model_.config().reference_angle_deg;
-  const int n_elements = model_.mesh().mesh.n_elements();
+  std::vector<Walker*> walkers{contact_.get()};
+  if (no_contact) walkers.push_back(free_.get());
+  for (Walker* w : walkers)
+    if (!w->start()) throw NotConverged(name + ": cached reference state did not converge");
+  const int n_elements = contact_->model.mesh().mesh.n_elements();
   for (std::size_t k = 0; k < last; ++k) {
     const double theta = theta_axis.at(std::size_t(theta_indices[k]));
-    if (k > 0 && !model_.restart_at(chain, chain_theta))
-      throw NotConverged(name + ": chain state at " + std::to_string(chain_theta) + " deg did not re-converge");
-    const MuscleState at_zero = model_.solve(theta, 0.0);
-    chain = model_.solver().state();  // the last converged state, also when this step failed
-    chain_theta = model_.theta_deg();
+    std::vector<MuscleState> at_zero(walkers.size());
+    for (std::size_t w = 0; w < walkers.size(); ++w) {
+      if (k > 0 && !walkers[w]->resume())
+        throw NotConverged(name + ": chain state at " + std::to_string(walkers[w]->chain_theta) +
+                           " deg did not re-converge");
+      walkers[w]->step(theta, at_zero[w]);
+    }
     if (!wanted[k]) continue;
     ColumnResult c;
     c.muscle = muscle_;
     c.theta_index = theta_indices[k];
-    c.n_elements = fields ? n_elements : 0;
-    for (double a : alpha) {
-      if (!at_zero.converged)
-        c.points.push_back(point_from(at_zero, fields));  // no α = 0 state here: nothing to rise from
-      else if (a == 0.0)
-        c.points.push_back(point_from(at_zero, fields));
-      else
-        c.points.push_back(point_from(model_.solve(theta, a), fields));
-    }
+    c.fields = out.fields;
+    c.no_contact = no_contact;
+    c.no_contact_fields = out.no_contact_fields;
+    c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
+    c.points.resize(alpha.size());
+    for (std::size_t w = 0; w < walkers.size(); ++w)
+      for (std::size_t j = 0; j < alpha.size(); ++j) {
+        // Without a converged α = 0 state at this θ there is nothing to rise from.
+        const MuscleState s = !at_zero[w].converged || alpha[j] == 0.0 ? at_zero[w] : walkers[w]->model.solve(theta, alpha[j]);
+        PointResult& p = c.points[j];
+        if (w == 0) {
+          p = point_from(s, out.fields);
+        } else {
+          p.converged_no_contact = s.converged ? 1 : 0;
+          p.force_no_contact_N = s.converged ? s.force_N : kNaN;
+          if (out.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
+        }
+      }
     emit(std::move(c));
   }
 }
@@ -164,9 +224,11 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
 ColumnResult ColumnSolver::solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields) {
   std::vector<double> axis(std::size_t(theta_index) + 1, 0.0);
   axis[std::size_t(theta_index)] = theta_deg;
-  ColumnResult out;
-  solve_segment({theta_index}, axis, {true}, alpha, fields, [&](ColumnResult c) { out = std::move(c); });
-  return out;
+  ColumnResult result;
+  ColumnOutputs out;
+  out.fields = fields;
+  solve_segment({theta_index}, axis, {true}, alpha, out, [&](ColumnResult c) { result = std::move(c); });
+  return result;
 }
 
 }  // namespace elbow::model

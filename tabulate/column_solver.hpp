@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,13 +35,25 @@ struct PointResult {
   double contact_force_N = 0.0, contact_normal_integral_N = 0.0;
   std::array<double, 3> reaction_N{};
   std::vector<float> fibre_stretch;  // [n_elements × 27] with fields, else empty
+  // The companion solve without contact (paper Fig. 10), when the job asks for it.
+  std::uint8_t converged_no_contact = 0;
+  double force_no_contact_N = 0.0;
+  std::vector<float> fibre_stretch_no_contact;  // [n_elements × 27] with no-contact fields, else empty
 };
 
 struct ColumnResult {
   int muscle = 0;       // index into kMuscleNames
   int theta_index = 0;  // into the job's θ axis
   int n_elements = 0;   // of the fibre fields; 0 without fields
+  bool fields = false, no_contact = false, no_contact_fields = false;  // what the points carry
   std::vector<PointResult> points;  // one per α, rising
+};
+
+// What a column solve produces besides forces.
+struct ColumnOutputs {
+  bool fields = false;             // fibre stretch of the contact solve at every Gauss point
+  bool no_contact = false;         // companion solves without contact (force, convergence)
+  bool no_contact_fields = false;  // and their fibre stretch (implies no_contact)
 };
 
 // Binary, host byte order (the checkpoint and MPI peers run the same build). decode throws
@@ -48,14 +61,17 @@ struct ColumnResult {
 std::string encode_column(const ColumnResult& column);
 ColumnResult decode_column(std::string_view bytes);
 
-// The converged reference state of a muscle, solved once per process and copied to every column.
-Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle);
+// The converged reference state of a muscle (with or without contact), solved once per
+// process and copied to every column.
+Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle, bool contact = true);
 
 // Owns one muscle's FE model (the solver is not shareable between threads) and solves
-// segments with it, each restarted at the reference state.
+// segments with it, each restarted at the reference state. With a no-contact reference it
+// also owns a model without contact that walks the same chain in lockstep.
 class ColumnSolver {
  public:
-  ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state);
+  ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state,
+               const Eigen::VectorXd* no_contact_reference = nullptr);
 
   using Emit = std::function<void(ColumnResult)>;
   // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and,
@@ -63,15 +79,23 @@ class ColumnSolver {
   // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
   // non-converged column and the walk goes on from the last converged chain state.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
-                     const std::vector<bool>& wanted, const std::vector<double>& alpha, bool fields,
+                     const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
                      const Emit& emit);
   // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
  private:
+  // One model's walk: chain state, and the model that owns it.
+  struct Walker {
+    MuscleModel model;
+    Eigen::VectorXd reference, chain;
+    double chain_theta = 0.0;
+    bool start();                       // at the reference
+    bool step(double theta_deg, MuscleState& at_zero);  // chain step to (θ, 0)
+    bool resume();                      // at the chain state, fresh factorisation
+  };
   int muscle_;
-  Eigen::VectorXd reference_;
-  MuscleModel model_;
+  std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
 };
 
 }  // namespace elbow::model

@@ -63,8 +63,12 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
           t.gamma_M = std::min(gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
         }
         // Bipennate fibres: rotate the axial fibre about the local depth direction,
-        // + on the medial side (smaller x), − on the lateral side.
-        const double angle = (e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0)) * pennation;
+        // + on the medial side (smaller x), − on the lateral side. Pennation is a property
+        // of the muscle fibres (MODEL.md §6); the tendons' collagen runs along the axis, so
+        // the angle fades with γ^M (inclined tendon fibres would let the tendon stretch by
+        // shearing its soft matrix).
+        const double angle =
+            (e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0)) * pennation * gamma_M;
         if (angle == 0.0) continue;
         const fe::Mat27x3 Xe = mesh.element_coordinates(mesh.element(e1, e2, e3));
         for (int q = 0; q < fe::n_gauss_points; ++q) {

@@ -37,6 +37,8 @@ TabulationJob make_job(const TabulateOptions& o) {
     for (const std::string& m : o.muscles) job.compute[std::size_t(muscle_index(m))] = true;
   }
   job.fields = o.fields;
+  job.no_contact = o.no_contact;
+  job.no_contact_fields = o.no_contact_fields;
   return job;
 }
 
@@ -77,6 +79,10 @@ std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const Tabula
       why = "the old table has another grid";
     else if (job.fields && om.fibre_stretch.empty())
       why = "the old table has no fibre fields";
+    else if (job.no_contact_fields && om.fibre_stretch_no_contact.empty())
+      why = "the old table has no no-contact fibre fields";
+    else if (job.outputs().no_contact && om.force_no_contact_N.size() == 0)
+      why = "the old table has no no-contact solves";
     else if ((om.converged.array() == 0).all())
       why = "the old table did not compute it";
     if (why.empty()) {
@@ -93,12 +99,19 @@ std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const Tabula
 void check_restored(const ColumnResult& c, const TabulationJob& job, const std::string& path) {
   const bool ok = c.muscle >= 0 && c.muscle < 2 && job.compute[std::size_t(c.muscle)] && c.theta_index >= 0 &&
                   std::size_t(c.theta_index) < job.theta_deg.size() && c.points.size() == job.alpha.size() &&
-                  (c.n_elements > 0) == job.fields;
+                  c.fields == job.fields && c.no_contact == job.outputs().no_contact &&
+                  c.no_contact_fields == job.no_contact_fields;
   if (!ok) throw InputError(path + ": checkpoint record does not fit the job; delete the checkpoint");
 }
 
 std::size_t count_non_converged(const ColumnResult& c) {
   return std::size_t(std::count_if(c.points.begin(), c.points.end(), [](const PointResult& p) { return !p.converged; }));
+}
+
+std::size_t count_non_converged_no_contact(const ColumnResult& c) {
+  if (!c.no_contact) return 0;
+  return std::size_t(
+      std::count_if(c.points.begin(), c.points.end(), [](const PointResult& p) { return !p.converged_no_contact; }));
 }
 
 std::string encode_ids(const std::vector<ColumnId>& ids) {
@@ -225,6 +238,10 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
     if (!job.compute[std::size_t(m)])
       note += std::string("; ") + kMuscleNames[std::size_t(m)] +
               (copied[std::size_t(m)] ? " copied from " + o.from_path : " not computed (stored with converged = 0)");
+  if (job.outputs().no_contact) {
+    for (const auto& [id, c] : done) summary.non_converged_no_contact += count_non_converged_no_contact(c);
+    note += "; without contact: " + std::to_string(summary.non_converged_no_contact) + " non-converged";
+  }
   progress.finish(note);
   summary.points = n_columns * job.points_per_column();
   summary.non_converged = progress.non_converged();

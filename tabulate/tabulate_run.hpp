@@ -14,6 +14,8 @@ struct TabulateOptions {
   std::string theta = "10:150:1";      // parse_axis syntax
   std::string alpha = "0:1:0.1";
   bool fields = false;
+  bool no_contact = false;             // also solve every point without contact (Fig. 10 comparison)
+  bool no_contact_fields = false;      // and store their fibre stretch (implies no_contact)
   int threads = 0;                     // 0: one per core (one per rank under MPI)
   bool resume = false;
   bool only_changed = false;
@@ -23,6 +25,7 @@ struct TabulateOptions {
 
 struct TabulateSummary {
   std::size_t points = 0, non_converged = 0;
+  std::size_t non_converged_no_contact = 0;  // of the companion solves without contact
   std::size_t columns_solved = 0, columns_restored = 0;  // this run / from the checkpoint
   std::vector<std::string> copied_muscles;               // taken over from --from
   double wall_s = 0.0;

@@ -70,9 +70,13 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
                              " theta index " + std::to_string(i));
     const ColumnResult& c = it->second;
     if (Eigen::Index(c.points.size()) != na) throw std::logic_error("assemble_table: column of the wrong length");
-    if (job.fields) {
-      m.n_elements = c.n_elements;
-      m.fibre_stretch.resize(std::size_t(nt * na) * std::size_t(c.n_elements) * 27);
+    const std::size_t n_field = std::size_t(c.n_elements) * 27;
+    if (job.fields || job.no_contact_fields) m.n_elements = c.n_elements;
+    if (job.fields) m.fibre_stretch.resize(std::size_t(nt * na) * n_field);
+    if (job.no_contact_fields) m.fibre_stretch_no_contact.resize(std::size_t(nt * na) * n_field);
+    if (job.outputs().no_contact && m.force_no_contact_N.size() == 0) {
+      m.force_no_contact_N.resize(nt, na);
+      m.converged_no_contact.resize(nt, na);
     }
     for (Eigen::Index j = 0; j < na; ++j) {
       const PointResult& p = c.points[std::size_t(j)];
@@ -84,9 +88,15 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
       m.residual_norm(i, j) = p.residual_N;
       m.newton_iterations(i, j) = p.newton_iterations;
       for (int k = 0; k < 3; ++k) m.reaction_N(i * na + j, k) = p.reaction_N[std::size_t(k)];
-      if (job.fields)
-        std::copy(p.fibre_stretch.begin(), p.fibre_stretch.end(),
-                  m.fibre_stretch.begin() + std::ptrdiff_t(std::size_t(i * na + j) * p.fibre_stretch.size()));
+      const auto at = std::ptrdiff_t(std::size_t(i * na + j) * n_field);
+      if (job.fields) std::copy(p.fibre_stretch.begin(), p.fibre_stretch.end(), m.fibre_stretch.begin() + at);
+      if (job.no_contact_fields)
+        std::copy(p.fibre_stretch_no_contact.begin(), p.fibre_stretch_no_contact.end(),
+                  m.fibre_stretch_no_contact.begin() + at);
+      if (job.outputs().no_contact) {
+        m.force_no_contact_N(i, j) = p.force_no_contact_N;
+        m.converged_no_contact(i, j) = p.converged_no_contact;
+      }
     }
   }
   return m;
@@ -103,7 +113,8 @@ std::string TabulationJob::checkpoint_header() const {
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"
     << "muscles = " << (compute[0] ? "biceps " : "") << (compute[1] ? "triceps" : "") << "\n"
-    << "fields = " << (fields ? 1 : 0) << "\n";
+    << "fields = " << (fields ? 1 : 0) << "\n"
+    << "no_contact = " << (outputs().no_contact ? 1 : 0) << " fields " << (no_contact_fields ? 1 : 0) << "\n";
   return h.str();
 }
 
@@ -184,6 +195,14 @@ const Eigen::VectorXd& ColumnPool::reference_state(int muscle) {
   return reference_[std::size_t(muscle)];
 }
 
+const Eigen::VectorXd& ColumnPool::no_contact_reference_state(int muscle) {
+  std::call_once(free_reference_once_[std::size_t(muscle)], [&] {
+    free_reference_[std::size_t(muscle)] =
+        solve_reference_state(job_.model.config, kMuscleNames[std::size_t(muscle)], false);
+  });
+  return free_reference_[std::size_t(muscle)];
+}
+
 void ColumnPool::work() {
   try {
     std::array<std::unique_ptr<ColumnSolver>, 2> solvers;
@@ -196,8 +215,10 @@ void ColumnPool::work() {
       }
       const int m = w->segment.muscle;
       auto& solver = solvers[std::size_t(m)];
-      if (!solver) solver = std::make_unique<ColumnSolver>(job_.model.config, m, reference_state(m));
-      solver->solve_segment(w->segment.theta_indices, job_.theta_deg, w->wanted, job_.alpha, job_.fields,
+      if (!solver)
+        solver = std::make_unique<ColumnSolver>(job_.model.config, m, reference_state(m),
+                                                job_.outputs().no_contact ? &no_contact_reference_state(m) : nullptr);
+      solver->solve_segment(w->segment.theta_indices, job_.theta_deg, w->wanted, job_.alpha, job_.outputs(),
                             [this](ColumnResult r) {
                               {
                                 std::lock_guard lock(mutex_);

@@ -22,6 +22,10 @@ struct TabulationJob {
   std::vector<double> theta_deg, alpha;   // strictly increasing, inside [10°, 150°] × [0, 1]
   std::array<bool, 2> compute{true, true};  // per kMuscleNames: solve this muscle's columns
   bool fields = false;                      // store fibre stretch at every Gauss point
+  bool no_contact = false;                  // also solve every point without contact (force, convergence)
+  bool no_contact_fields = false;           // and store those solves' fibre stretch (implies no_contact)
+
+  ColumnOutputs outputs() const { return {fields, no_contact || no_contact_fields, no_contact_fields}; }
 
   std::size_t points_per_column() const { return alpha.size(); }
   // Identifies the job in a checkpoint: model hash, exact grid, muscles, fields.
@@ -78,8 +82,9 @@ class ColumnPool {
   const TabulationJob& job_;
   std::vector<SegmentWork> work_;
   std::size_t n_columns_ = 0, next_ = 0, collected_ = 0;
-  std::array<std::once_flag, 2> reference_once_;
-  std::array<Eigen::VectorXd, 2> reference_;
+  const Eigen::VectorXd& no_contact_reference_state(int muscle);
+  std::array<std::once_flag, 2> reference_once_, free_reference_once_;
+  std::array<Eigen::VectorXd, 2> reference_, free_reference_;
   std::mutex mutex_;
   std::condition_variable ready_;
   std::vector<ColumnResult> finished_;

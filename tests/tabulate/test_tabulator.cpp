@@ -121,6 +121,47 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
   }
 }
 
+TEST_F(Tabulator, NoContactCompanionSolvesMatchDirectSolvesWithoutContact) {
+  // The triceps wraps the humerus in flexion: at 150° contact changes its force.
+  TabulateOptions o = options("nc.h5", 2);
+  o.muscles = {"triceps"};
+  o.theta = "140,150";
+  o.alpha = "0,0.5";
+  o.no_contact_fields = true;
+  const TabulateSummary s = run_tabulation(o);
+  EXPECT_EQ(s.non_converged, 0u);
+  EXPECT_EQ(s.non_converged_no_contact, 0u);
+  const auto t = elbow::eq::read_table(o.out_path);
+  ASSERT_EQ(t.triceps.force_no_contact_N.rows(), 2);
+  ASSERT_EQ(t.triceps.converged_no_contact.cols(), 2);
+  EXPECT_TRUE(t.triceps.fibre_stretch.empty());  // --fields was not given
+  ASSERT_EQ(t.triceps.fibre_stretch_no_contact.size(), std::size_t(2 * 2 * t.triceps.n_elements * 27));
+
+  const LoadedModel model = load_model_config(model_);
+  MuscleModel free(model.config, "triceps", false), touching(model.config, "triceps", true);
+  const MuscleState a = free.solve(150.0, 0.5), b = touching.solve(150.0, 0.5);
+  ASSERT_TRUE(a.converged && b.converged);
+  EXPECT_GT(b.contact_force_N, 1.0);
+  EXPECT_EQ(t.triceps.converged_no_contact(1, 1), 1);
+  EXPECT_NEAR(t.triceps.force_no_contact_N(1, 1), a.force_N, 1e-6 * a.force_N);
+  EXPECT_NEAR(t.triceps.force_N(1, 1), b.force_N, 1e-6 * b.force_N);
+  EXPECT_GT(std::abs(a.force_N - b.force_N), 1e-3 * b.force_N);  // the two solves really differ
+  const std::size_t n = a.fibre_stretch.size();
+  EXPECT_NEAR(t.triceps.fibre_stretch_no_contact[3 * n + 11], a.fibre_stretch[11], 1e-5);
+
+  // A table without the companion solves cannot stand in for one with them.
+  TabulateOptions plain = options("plain.h5", 2);
+  plain.muscles = {"triceps"};
+  plain.theta = o.theta;
+  plain.alpha = o.alpha;
+  run_tabulation(plain);
+  TabulateOptions again = o;
+  again.out_path = (dir_ / "again.h5").string();
+  again.only_changed = true;
+  again.from_path = plain.out_path;
+  EXPECT_EQ(run_tabulation(again).columns_solved, 2u);
+}
+
 TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
   const std::string header = "elbow tabulate checkpoint 2\nmodel_sha256 = abc\n";
   const std::string path = (dir_ / "t.ckpt").string();
@@ -199,7 +240,7 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
                         solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
     std::vector<bool> wanted(first.theta_indices.size(), false);
     wanted[0] = wanted[1] = true;
-    solver.solve_segment(first.theta_indices, job.theta_deg, wanted, job.alpha, false,
+    solver.solve_segment(first.theta_indices, job.theta_deg, wanted, job.alpha, job.outputs(),
                          [&](ColumnResult c) { w.append(encode_column(c)); });
   }
   std::ofstream(checkpoint_path(o.out_path), std::ios::binary | std::ios::app) << "\x05\x00\x00";
