@@ -91,7 +91,9 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
     } catch (const InputError&) {
       return 1e3;  // knobs that make an invalid geometry
     }
-    const double ds = (c.mean_stretch_all - target_stretch) / target_stretch;
+    // A failed reference state has no mean stretch: count it as a 100 % miss, never as NaN
+    // (a NaN objective would derail BOBYQA's model).
+    const double ds = std::isfinite(c.mean_stretch_all) ? (c.mean_stretch_all - target_stretch) / target_stretch : 1.0;
     const double f = c.rms_relative * c.rms_relative + options.stretch_weight * ds * ds;
     // Progress for long runs: one line per objective evaluation on stderr.
     std::fprintf(stderr, "calibrate %s: lambda_pre %.4f section %.4f tendon %.4f -> RMS %.1f %%, max %.1f %%, "

@@ -151,17 +151,19 @@ Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::stri
 bool ColumnSolver::Walker::start() {
   chain = reference;
   chain_theta = model.config().reference_angle_deg;
-  return model.restart_at(chain, chain_theta);
+  chain_alpha = 0.0;
+  return model.restart_at(chain, chain_theta, chain_alpha);
 }
 
-bool ColumnSolver::Walker::step(double theta_deg, MuscleState& at_zero) {
-  at_zero = model.solve(theta_deg, 0.0);
+bool ColumnSolver::Walker::step(double theta_deg, double alpha, MuscleState& at_chain) {
+  at_chain = model.solve(theta_deg, alpha);
   chain = model.solver().state();  // the last converged state, also when this step failed
   chain_theta = model.theta_deg();
-  return at_zero.converged;
+  chain_alpha = model.alpha();
+  return at_chain.converged;
 }
 
-bool ColumnSolver::Walker::resume() { return model.restart_at(chain, chain_theta); }
+bool ColumnSolver::Walker::resume() { return model.restart_at(chain, chain_theta, chain_alpha); }
 
 ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state,
                            const Eigen::VectorXd* no_contact_reference)
@@ -188,12 +190,12 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   const int n_elements = contact_->model.mesh().mesh.n_elements();
   for (std::size_t k = 0; k < last; ++k) {
     const double theta = theta_axis.at(std::size_t(theta_indices[k]));
-    std::vector<MuscleState> at_zero(walkers.size());
+    std::vector<MuscleState> at_chain(walkers.size());
     for (std::size_t w = 0; w < walkers.size(); ++w) {
       if (k > 0 && !walkers[w]->resume())
         throw NotConverged(name + ": chain state at " + std::to_string(walkers[w]->chain_theta) +
                            " deg did not re-converge");
-      walkers[w]->step(theta, at_zero[w]);
+      walkers[w]->step(theta, alpha.back(), at_chain[w]);
     }
     if (!wanted[k]) continue;
     ColumnResult c;
@@ -205,9 +207,10 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
     c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
     c.points.resize(alpha.size());
     for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = 0; j < alpha.size(); ++j) {
-        // Without a converged α = 0 state at this θ there is nothing to rise from.
-        const MuscleState s = !at_zero[w].converged || alpha[j] == 0.0 ? at_zero[w] : walkers[w]->model.solve(theta, alpha[j]);
+      for (std::size_t j = alpha.size(); j-- > 0;) {
+        // Without a converged chain state at this θ there is nothing to descend from.
+        const bool top = j + 1 == alpha.size();
+        const MuscleState s = !at_chain[w].converged || top ? at_chain[w] : walkers[w]->model.solve(theta, alpha[j]);
         PointResult& p = c.points[j];
         if (w == 0) {
           p = point_from(s, out.fields);

@@ -1,8 +1,11 @@
 #pragma once
 // The tabulator's unit of work (MODEL.md §5 continuation): a segment, i.e. a run of one
-// muscle's θ nodes walked away from θ₀. The segment's α = 0 states form a chain: the first is
-// reached from the converged reference state (θ₀, α = 0, full pre-stretch), every next one from
-// the previous one; each node's α column rises from its α = 0 state. Every chain step and every
+// muscle's θ nodes walked away from θ₀. The segment's states at the job's highest α form a
+// chain: the first is reached from the converged reference state (θ₀, α = 0, full
+// pre-stretch), every next one from the previous one; each node's α column descends from its
+// chain state. The chain runs activated because an active muscle is taut: a passive biceps
+// goes slack in flexion and its continuation in θ buckles (the α = 0 chain of the default
+// biceps failed from 96° on), while descending in α at fixed θ tracks it into slackness. Every chain step and every
 // column begins by re-solving at the stored chain state (fresh factorisation), so a column's
 // numbers depend only on the job's fixed segment layout, never on which thread or rank solved
 // it, what it solved before, or whether earlier columns were skipped on --resume: tables are
@@ -77,7 +80,8 @@ class ColumnSolver {
   // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and,
   // for every k with wanted[k], solves that node's α column and hands it to emit. The walk
   // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
-  // non-converged column and the walk goes on from the last converged chain state.
+  // non-converged column and the walk goes on from the last converged chain state; a point
+  // that fails inside a column leaves the next lower α to start from the last converged one.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
                      const Emit& emit);
@@ -91,7 +95,8 @@ class ColumnSolver {
     Eigen::VectorXd reference, chain;
     double chain_theta = 0.0;
     bool start();                       // at the reference
-    bool step(double theta_deg, MuscleState& at_zero);  // chain step to (θ, 0)
+    double chain_alpha = 0.0;
+    bool step(double theta_deg, double alpha, MuscleState& at_chain);  // chain step to (θ, α)
     bool resume();                      // at the chain state, fresh factorisation
   };
   int muscle_;

@@ -91,13 +91,14 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
   return measure(std::move(st));
 }
 
-bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg) {
+bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha) {
+  check_state_input(theta_deg, alpha);
   solver_->set_state(U);
-  solver_->apply_load(load_at(theta_deg, 0.0, 1.0));
+  solver_->apply_load(load_at(theta_deg, alpha, 1.0));
   // One assembly and factorisation at U: refreshes the residual (reactions) and the LU.
   const fe::NewtonReport rep = solver_->newton();
   theta_deg_ = theta_deg;
-  alpha_ = 0.0;
+  alpha_ = alpha;
   prestretch_share_ = 1.0;
   return rep.converged;
 }

@@ -45,13 +45,13 @@ class MuscleModel {
   // converged state and the returned state says converged = false.
   MuscleState solve(double theta_deg, double alpha);
 
-  // Puts the model at a converged state U at (θ, α = 0, full pre-stretch), e.g. the reference
-  // state at θ₀ solved by another model of the same muscle, and re-solves there, so that every
-  // restart leaves the solver in the same state (including its factorisation) whatever it
-  // solved before: the tabulator's columns then do not depend on which thread or rank ran
-  // them. Returns false if U is not converged there.
-  bool restart_at(const Eigen::VectorXd& U, double theta_deg);
-  bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg); }
+  // Puts the model at a converged state U at (θ, α, full pre-stretch), e.g. the reference
+  // state at θ₀, α = 0 solved by another model of the same muscle, and re-solves there, so
+  // that every restart leaves the solver in the same state (including its factorisation)
+  // whatever it solved before: the tabulator's columns then do not depend on which thread or
+  // rank ran them. Returns false if U is not converged there.
+  bool restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha);
+  bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg, 0.0); }
 
   const ModelConfig& config() const { return config_; }
 
