@@ -1,4 +1,5 @@
-// `elbow import-table` and `elbow solve forward|inverse|state|series`: thin CLI over eq::Engine.
+// `elbow import-table` and `elbow solve forward|inverse|state|series`: thin CLI over eq::Engine
+// (on the table, or the table with live-FE fallback) and eq::PredictorCorrector (--live).
 // Exit codes (via main): 0 converged, 2 bad input (InputError), 3 not converged or untrusted.
 #include <cmath>
 #include <cstdio>
@@ -10,10 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/force_setup.hpp"
 #include "equilibrium/csv_table.hpp"
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
-#include "equilibrium/sha256.hpp"
+#include "equilibrium/predictor_corrector.hpp"
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 
@@ -27,19 +29,21 @@ using namespace elbow::eq;
 struct CommonFlags {
   std::string table;
   std::string method = "newton";
-  double tol_Nmm = 1e-5;
+  std::optional<double> tol_Nmm;
   std::optional<double> theta0, theta1, alpha1;
   bool json = false;
   bool history = false;
   bool allow_untrusted = false;
   std::string model;
   int max_iterations = 100;
+  bool live = false, no_live_fallback = false, beyond_grid = false;
 };
 
 void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
-  cmd->add_option("--table", f.table, "force table (HDF5, schema v1)")->required();
-  cmd->add_option("--method", f.method, "secant | newton | brent | interp")->capture_default_str();
-  cmd->add_option("--tol", f.tol_Nmm, "stop when |M| <= tol, N*mm (paper eq. 34)")->capture_default_str();
+  cmd->add_option("--table", f.table, "force table (HDF5, schema v1); default: the shipped data/elbow_table.h5");
+  cmd->add_option("--method", f.method, "secant | newton | brent | interp (with --live: the table predictor's)")
+      ->capture_default_str();
+  cmd->add_option("--tol", f.tol_Nmm, "stop when |M| <= tol, N*mm; default 1e-5 (paper eq. 34), 1e-3 with --live");
   if (with_start) {
     cmd->add_option("--theta0", f.theta0, "start angle (deg); secant: auxiliary theta(0), default 60");
     cmd->add_option("--theta1", f.theta1, "secant's first iterate theta(1) (deg), default theta0 + 1");
@@ -48,28 +52,65 @@ void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
   cmd->add_flag("--json", f.json, "JSON output (one object, or one line per query)");
   cmd->add_flag("--history", f.history, "per-iteration x, forces, M and slope (Tables 2-5 columns)");
   cmd->add_flag("--allow-untrusted", f.allow_untrusted, "answer from untrusted table cells, marked trusted=false");
-  cmd->add_option("--model", f.model, "model file whose SHA-256 must equal the table's model_sha256");
+  cmd->add_option("--model", f.model,
+                  "model configuration (TOML): checked against the table's model_sha256 and solved live where the "
+                  "table is untrusted; default with the default table or --live: data/upper_limb.toml");
   cmd->add_option("--max-iterations", f.max_iterations, "iteration limit")->capture_default_str();
+  auto* live = cmd->add_flag("--live", f.live,
+                             "whole equilibrium on live FE, the table's answer as predictor (each secant step an FE solve)");
+  auto* nofb = cmd->add_flag("--no-live-fallback", f.no_live_fallback,
+                             "never solve FE: untrusted table data is an error (or, with --allow-untrusted, used)");
+  live->excludes(nofb);
+  cmd->add_flag("--beyond-grid", f.beyond_grid,
+                "let the solve leave the table's grid (to [10, 150] deg or [0, 1]); solved live there, needs a model");
 }
 
 SolveOptions options_from(const CommonFlags& f) {
   SolveOptions o;
   o.method = parse_method(f.method);
-  o.tol_Nmm = f.tol_Nmm;
+  o.tol_Nmm = f.tol_Nmm.value_or(f.live ? kLiveTol_Nmm : 1e-5);  // docs/equilibrium.md, Live FE
   o.theta0_deg = f.theta0;
   o.theta1_deg = f.theta1;
   o.alpha1 = f.alpha1;
   o.history = f.history;
   o.allow_untrusted = f.allow_untrusted;
   o.max_iterations = f.max_iterations;
+  o.beyond_grid = f.beyond_grid;
   return o;
 }
 
-Engine engine_from(const CommonFlags& f) {
-  std::optional<std::string> hash;
-  if (!f.model.empty()) hash = sha256_file_hex(f.model);
-  return Engine::from_table(f.table, hash);
-}
+// What a `solve` runs on: the table (with live-FE fallback when a model is known), or with
+// --live the predictor-corrector (the table predicts, live FE corrects).
+class Backend {
+ public:
+  explicit Backend(const CommonFlags& f) {
+    const ForceSetup setup = load_force_setup({f.table, f.model, f.live});
+    if (f.beyond_grid && !setup.model)
+      throw InputError("--beyond-grid needs a model to solve live off the grid (--model FILE.toml)");
+    if (f.beyond_grid && f.no_live_fallback)
+      throw InputError("--beyond-grid needs live FE off the grid; it excludes --no-live-fallback");
+    if (f.live)
+      live_ = std::make_unique<PredictorCorrector>(table_engine(setup), live_engine(setup));
+    else
+      engine_ = setup.model && !f.no_live_fallback ? fallback_engine(setup) : table_engine(setup);
+  }
+  Answer forward(const ForwardQuery& q, const SolveOptions& o) const {
+    return live_ ? live_->forward(q, o) : engine_->forward(q, o);
+  }
+  Answer inverse(const InverseQuery& q, const SolveOptions& o) const {
+    return live_ ? live_->inverse(q, o) : engine_->inverse(q, o);
+  }
+  Answer state(const StateQuery& q, const SolveOptions& o) const {
+    return live_ ? live_->state(q, o) : engine_->state(q, o);
+  }
+  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& o) const {
+    return live_ ? live_->series(steps, o) : engine_->series(steps, o);
+  }
+
+ private:
+  std::shared_ptr<const Engine> engine_;
+  std::unique_ptr<PredictorCorrector> live_;
+};
 
 // The key of the solved quantity (and of the history's x column): θ, the inverse's α, or F.
 const char* solved_key(const Answer& a) {
@@ -112,6 +153,15 @@ json to_json(const Answer& a) {
   j["converged"] = a.converged;
   j["trusted"] = a.trusted;
   j["source"] = a.source;
+  j["fe_solves"] = a.fe_solves;
+  j["wall_s"] = a.wall_s;
+  if (a.prediction) {
+    const Prediction& p = *a.prediction;
+    j["prediction"] = {{"converged", p.converged}};
+    if (p.converged)
+      j["prediction"].update({{solved_key(a), p.value}, {"slope", p.slope}, {"iterations", p.iterations},
+                              {"trusted", p.trusted}, {"wall_s", p.wall_s}});
+  }
   j["biceps_force_N"] = a.biceps_force_N;
   j["triceps_force_N"] = a.triceps_force_N;
   j["lever_arms_mm"] = {{"biceps", a.biceps_lever_mm}, {"triceps", a.triceps_lever_mm}, {"force", a.force_lever_mm}};
@@ -148,6 +198,13 @@ void print_text(const Answer& a) {
   std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n",
               solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations,
               a.method.c_str(), a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
+  std::printf("source %s, %d FE solves, wall %.3g s", a.source.c_str(), a.fe_solves, a.wall_s);
+  if (a.prediction && a.prediction->converged)
+    std::printf("; predicted by the table: %s = %.6f (%d iterations, live - table = %.3e)", solved_key(a),
+                a.prediction->value, a.prediction->iterations, solved_value(a) - a.prediction->value);
+  else if (a.prediction)
+    std::printf("; no table prediction (started from the paper's secant points)");
+  std::printf("\n");
   if (!a.history.empty()) {
     std::printf("%3s %12s %14s %14s %14s %14s\n", "i", solved_key(a), "F_T_N", "F_B_N",
                 "M_Nmm", "slope");
@@ -183,7 +240,7 @@ struct BatchTally {
 
 const char* kCsvColumns =
     "theta_deg,alpha_b,alpha_t,force_N,moment_Nmm,iterations,converged,trusted,biceps_force_N,triceps_force_N,"
-    "error_estimate";
+    "error_estimate,source,fe_solves";
 
 void emit_row(const Answer& a, bool as_json) {
   if (as_json) {
@@ -191,9 +248,9 @@ void emit_row(const Answer& a, bool as_json) {
     return;
   }
   if (a.t) std::printf("%.9g,", *a.t);  // not std::to_string: its fixed 6 decimals print t = 1e-7 as 0.000000
-  std::printf("%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e\n", a.theta_deg, a.alpha_b, a.alpha_t, a.force_N,
-              a.moment_Nmm, a.iterations, a.converged ? 1 : 0, a.trusted ? 1 : 0, a.biceps_force_N, a.triceps_force_N,
-              a.error_estimate);
+  std::printf("%.9g,%.9g,%.9g,%.9g,%.6e,%d,%d,%d,%.9g,%.9g,%.3e,%s,%d\n", a.theta_deg, a.alpha_b, a.alpha_t,
+              a.force_N, a.moment_Nmm, a.iterations, a.converged ? 1 : 0, a.trusted ? 1 : 0, a.biceps_force_N,
+              a.triceps_force_N, a.error_estimate, a.source.c_str(), a.fe_solves);
 }
 
 void emit_failure(std::size_t row, const std::string& message, bool as_json) {
@@ -256,7 +313,7 @@ void register_forward(CLI::App* solve) {
   at->excludes(bo);
   fo->excludes(bo);
   cmd->callback([=] {
-    const Engine engine = engine_from(*f);
+    const Backend engine(*f);
     const SolveOptions o = options_from(*f);
     if (!batch->empty()) {
       const CsvTable csv = CsvTable::read(*batch);
@@ -296,7 +353,7 @@ void register_inverse(CLI::App* solve) {
     if (solved->count())
       throw InputError(std::string(solved->get_name()) + " is what --muscle " + *muscle + " solves for; give the other "
                        "muscle's activation (and --alpha1 for the start)");
-    const Engine engine = engine_from(*f);
+    const Backend engine(*f);
     const SolveOptions o = options_from(*f);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
     if (!bo->empty()) {
@@ -323,7 +380,7 @@ void register_state(CLI::App* solve) {
   cmd->add_option("--theta", q->theta_deg, "elbow angle, deg")->required();
   cmd->add_option("--alpha-b", q->alpha_b, "biceps activation")->required();
   cmd->add_option("--alpha-t", q->alpha_t, "triceps activation")->required();
-  cmd->callback([=] { emit_single(engine_from(*f).state(*q, options_from(*f)), *f); });
+  cmd->callback([=] { emit_single(Backend(*f).state(*q, options_from(*f)), *f); });
 }
 
 void register_series(CLI::App* solve) {
@@ -339,7 +396,7 @@ void register_series(CLI::App* solve) {
     std::vector<SeriesStep> steps;
     for (std::size_t r = 0; r < csv.size(); ++r)
       steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
-    const Engine engine = engine_from(*f);
+    const Backend engine(*f);
     const auto answers = engine.series(steps, options_from(*f));
     if (!f->json) std::printf("t,%s\n", kCsvColumns);
     for (const auto& a : answers) {

@@ -12,5 +12,6 @@ void register_demo_command(CLI::App& app);         // cmd_demo.cpp
 void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-force, lever-arms
 void register_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
 void register_tabulate_command(CLI::App& app);     // cmd_tabulate.cpp
+void register_compare_command(CLI::App& app);      // cmd_compare.cpp
 
 }  // namespace elbow::app

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   elbow::app::register_muscle_commands(app);
   elbow::app::register_calibrate_command(app);
   elbow::app::register_tabulate_command(app);
+  elbow::app::register_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

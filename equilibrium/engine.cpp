@@ -1,6 +1,7 @@
 #include "equilibrium/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,6 +11,8 @@
 
 namespace elbow::eq {
 namespace {
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 std::string fmt(double v) {
   char buf[64];
@@ -35,6 +38,11 @@ void require_angle(double v, const char* name) {
 void require_tolerance(const SolveOptions& o) {
   if (!(o.tol_Nmm > 0.0) || !std::isfinite(o.tol_Nmm)) throw InputError("tol = " + fmt(o.tol_Nmm) + " must be > 0");
   if (o.max_iterations < 1) throw InputError("max_iterations must be >= 1");
+  if (o.first_slope) {
+    if (o.method != Method::secant) throw InputError("a first slope is for the secant method only");
+    if (!std::isfinite(*o.first_slope) || *o.first_slope == 0.0)
+      throw InputError("first slope = " + fmt(*o.first_slope) + " must be finite and non-zero");
+  }
 }
 
 // Picks the bracket closest to x (distance 0 if x lies inside it).
@@ -54,11 +62,13 @@ const Bracket* nearest_bracket(const std::vector<Bracket>& bs, double x) {
 // Runs the chosen method on one scalar unknown in [lo, hi]; interp also collects every root.
 // The result is trusted only if every evaluation was, the scan's included: a bracket found
 // (or a root missed) on untrusted data is as unreliable as an untrusted final point.
+// first_slope (secant only) replaces the auxiliary point x_aux by a known slope at x_start.
 RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_start, const std::vector<double>& nodes,
-                      const RootOptions& ro, std::vector<RootResult>* all_roots) {
+                      const RootOptions& ro, std::vector<RootResult>* all_roots, std::optional<double> first_slope) {
   switch (method) {
     case Method::secant:
-      return solve_secant_paper(f, x_aux, x_start, ro);
+      return first_slope ? solve_secant_from_slope(f, x_start, *first_slope, ro)
+                         : solve_secant_paper(f, x_aux, x_start, ro);
     case Method::newton:
       return solve_newton(f, x_start, ro);
     case Method::brent:
@@ -194,18 +204,35 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
   return m;
 }
 
-Answer Engine::finish(Answer a, const SolveOptions& options) const {
-  a.source = source_->name();
+void Engine::SourceTally::add(const ForceSample& s) {
+  live_samples += int(s.biceps_live) + int(s.triceps_live);
+  table_samples += int(!s.biceps_live) + int(!s.triceps_live);
+  fe_solves += s.fe_solves;
+}
+
+Engine::MomentState Engine::moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N,
+                                           SourceTally& tally) const {
+  MomentState m = moment(theta_deg, alpha_b, alpha_t, force_N);
+  tally.add(m.forces);
+  return m;
+}
+
+Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
+  a.source = tally.live_samples == 0 ? source_->name() : (tally.table_samples == 0 ? "live-fe" : "mixed");
+  a.fe_solves = tally.fe_solves;
+  a.wall_s = now_s() - start_s;
   if (a.converged && !a.trusted && !options.allow_untrusted)
     throw NotConverged(scenario_name(a.scenario) + " answer at theta = " + fmt(a.theta_deg) +
                        " deg, alpha_b = " + fmt(a.alpha_b) +
                        ", alpha_t = " + fmt(a.alpha_t) +
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
-                       "a model hash mismatch); no live model available (use --allow-untrusted to answer anyway)");
+                       "a model hash mismatch) and no live FE model falls back there (give --model FILE.toml without "
+                       "--no-live-fallback, or --allow-untrusted to answer anyway)");
   return a;
 }
 
 Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
+  const double start_s = now_s();
   require_activation(q.alpha_b, "alpha_b");
   require_activation(q.alpha_t, "alpha_t");
   require_finite(q.force_N, "force_N");
@@ -214,12 +241,14 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   require_angle(theta0, "theta0");
   const double theta1 = o.theta1_deg.value_or(theta0 + 1.0 <= kThetaMax_deg ? theta0 + 1.0 : theta0 - 1.0);
   require_angle(theta1, "theta1");
-  if (o.method == Method::secant && theta1 == theta0) throw InputError("theta1 must differ from theta0 (paper eq. 30)");
+  if (o.method == Method::secant && !o.first_slope && theta1 == theta0)
+    throw InputError("theta1 must differ from theta0 (paper eq. 30)");
 
   const auto& nodes = source_->theta_nodes();
-  RootOptions ro{o.tol_Nmm, std::max(kThetaMin_deg, nodes.front()), std::min(kThetaMax_deg, nodes.back()),
-                 o.max_iterations, o.history};
-  const auto state_at = [&](double th) { return moment(th, q.alpha_b, q.alpha_t, q.force_N); };
+  RootOptions ro{o.tol_Nmm, o.beyond_grid ? kThetaMin_deg : std::max(kThetaMin_deg, nodes.front()),
+                 o.beyond_grid ? kThetaMax_deg : std::min(kThetaMax_deg, nodes.back()), o.max_iterations, o.history};
+  SourceTally tally;
+  const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, tally); };
   const ProbeFn f = [&](double th) {
     const auto m = state_at(th);
     return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
@@ -227,7 +256,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
   const double start = o.method == Method::secant ? theta1 : theta0;
-  const RootResult r = run_method(o.method, f, theta0, start, nodes, ro, &roots);
+  const RootResult r = run_method(o.method, f, theta0, start, nodes, ro, &roots, o.first_slope);
 
   Answer a;
   a.scenario = Scenario::forward;
@@ -240,10 +269,11 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
-  return finish(std::move(a), o);
+  return finish(std::move(a), o, tally, start_s);
 }
 
 Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
+  const double start_s = now_s();
   require_angle(q.theta_deg, "theta");
   require_activation(q.alpha_other, q.muscle == Muscle::biceps ? "alpha_t" : "alpha_b");
   require_finite(q.force_N, "force_N");
@@ -251,23 +281,25 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   const double alpha1 = o.alpha1.value_or(0.5);
   require_activation(alpha1, "alpha1");
   const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
-  if (o.method == Method::secant && alpha0 == alpha1)
+  if (o.method == Method::secant && !o.first_slope && alpha0 == alpha1)
     throw InputError("alpha1 = " + fmt(alpha1) +
                      " gives alpha0 = |alpha1 - 0.01| = alpha1 (paper eq. 33 needs them to differ)");
 
   const bool solve_b = q.muscle == Muscle::biceps;
   const auto& nodes = source_->alpha_nodes(q.muscle);
-  RootOptions ro{o.tol_Nmm, std::max(0.0, nodes.front()), std::min(1.0, nodes.back()), o.max_iterations, o.history};
+  RootOptions ro{o.tol_Nmm, o.beyond_grid ? 0.0 : std::max(0.0, nodes.front()),
+                 o.beyond_grid ? 1.0 : std::min(1.0, nodes.back()), o.max_iterations, o.history};
+  SourceTally tally;
   const auto state_at = [&](double alpha) {
-    return solve_b ? moment(q.theta_deg, alpha, q.alpha_other, q.force_N)
-                   : moment(q.theta_deg, q.alpha_other, alpha, q.force_N);
+    return solve_b ? moment_counted(q.theta_deg, alpha, q.alpha_other, q.force_N, tally)
+                   : moment_counted(q.theta_deg, q.alpha_other, alpha, q.force_N, tally);
   };
   const ProbeFn f = [&](double alpha) {
     const auto m = state_at(alpha);
     return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
-  const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots);
+  const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots, o.first_slope);
 
   Answer a;
   a.scenario = Scenario::inverse;
@@ -281,14 +313,17 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
-  return finish(std::move(a), o);
+  return finish(std::move(a), o, tally, start_s);
 }
 
 Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
+  const double start_s = now_s();
   require_angle(q.theta_deg, "theta");
   require_activation(q.alpha_b, "alpha_b");
   require_activation(q.alpha_t, "alpha_t");
+  SourceTally tally;
   const auto s = source_->evaluate(q.theta_deg, q.alpha_b, q.alpha_t);
+  tally.add(s);
   const auto& l = s.levers;
   Answer a;
   a.scenario = Scenario::state;
@@ -297,7 +332,7 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = -(s.biceps.value * l.biceps_mm + s.triceps.value * l.triceps_mm) / l.force_mm;  // paper eq. 35
-  const auto m = moment(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N);
+  const auto m = moment_counted(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N, tally);
   record_state(a, m);
   a.slope = l.force_mm;  // dM/dF
   a.iterations = 0;
@@ -305,11 +340,21 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   a.converged = std::isfinite(a.force_N);
   if (!a.converged) a.message = "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
-  return finish(std::move(a), o);
+  return finish(std::move(a), o, tally, start_s);
 }
 
-std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
-  // All steps are checked before any is solved, so a bad row is reported with its t and no work is wasted.
+SolveOptions series_step_options(SolveOptions o, double prev) {
+  if (o.method == Method::secant) {
+    // Paper Table 5: each later step's first iterate is the previous equilibrium.
+    o.theta1_deg = prev;
+    o.theta0_deg = prev - 1.0 >= kThetaMin_deg ? prev - 1.0 : prev + 1.0;
+  } else {
+    o.theta0_deg = prev;
+  }
+  return o;
+}
+
+void validate_series(const std::vector<SeriesStep>& steps) {
   for (const auto& st : steps) {
     try {
       require_finite(st.t, "t");
@@ -320,20 +365,14 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
       throw InputError("series step t = " + fmt(st.t) + ": " + e.what());
     }
   }
+}
+
+std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+  validate_series(steps);  // before any step is solved: a bad row is reported with its t, no work wasted
   std::vector<Answer> out;
-  SolveOptions o = options;
   for (std::size_t k = 0; k < steps.size(); ++k) {
     const auto& st = steps[k];
-    if (k > 0) {
-      const double prev = out.back().theta_deg;
-      if (o.method == Method::secant) {
-        // Paper Table 5: each later step's first iterate is the previous equilibrium.
-        o.theta1_deg = prev;
-        o.theta0_deg = prev - 1.0 >= kThetaMin_deg ? prev - 1.0 : prev + 1.0;
-      } else {
-        o.theta0_deg = prev;
-      }
-    }
+    const SolveOptions o = k == 0 ? options : series_step_options(options, out.back().theta_deg);
     Answer a;
     try {
       a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);

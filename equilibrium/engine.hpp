@@ -1,7 +1,9 @@
 #pragma once
 // The equilibrium engine (MODEL.md §7): solve the moment balance of MODEL.md §1 for one of
 // θ, α_B, α_T, F given the other three. Used by the CLI, and later by the service and the
-// Python module. Forces come from a ForceSource (a table today, live FE later).
+// Python module. Forces come from a ForceSource: a table, or a table with live-FE fallback
+// (tabulate/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
+// equilibrium on live FE with the table's answer as predictor.
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,6 +35,12 @@ struct SolveOptions {
   bool history = false;
   bool allow_untrusted = false;  // answer from untrusted evaluations, marked trusted = false
   int max_iterations = 100;
+  // Secant only: dM/dx at the first iterate θ⁽¹⁾ (α⁽¹⁾), used for the first step instead of
+  // an auxiliary point θ⁽⁰⁾ (α⁽⁰⁾): how a live solve starts from the table's answer and slope.
+  std::optional<double> first_slope;
+  // Let iterates and the grid scan leave the source's grid, up to [10°, 150°] (forward) or
+  // [0, 1] (inverse). A table is untrusted there; a source with a live model solves there.
+  bool beyond_grid = false;
 };
 
 struct ForwardQuery {
@@ -67,6 +75,16 @@ struct RootInfo {
   bool trusted = false;  // every evaluation of this root's own bracketed solve was trusted
 };
 
+// The table's answer that predicted a live one (PredictorCorrector, issue 5 "--live").
+struct Prediction {
+  double value = 0.0;  // θ (deg) or α of the table's equilibrium
+  double slope = 0.0;  // its dM/dx, the live secant's first slope
+  int iterations = 0;
+  bool converged = false;  // false: no prediction, the live secant started from θ⁽⁰⁾, θ⁽¹⁾
+  bool trusted = false;
+  double wall_s = 0.0;
+};
+
 struct Answer {
   Scenario scenario = Scenario::forward;
   std::string method;
@@ -80,13 +98,24 @@ struct Answer {
   int iterations = 0;
   bool converged = false;
   bool trusted = false;
+  // Where the forces of every evaluation of the solve came from: "table" (all interpolated),
+  // "live-fe" (all from live FE solves) or "mixed"; a source's name() when none was live.
   std::string source;
+  int fe_solves = 0;    // muscle FE solves the answer cost (0 on a table; cached states are free)
+  double wall_s = 0.0;  // wall time of the solve (with --live: predictor and live stage)
+  std::optional<Prediction> prediction;  // PredictorCorrector answers only
   double error_estimate = 0.0;             // of the solved quantity (deg, activation or N)
   double error_estimate_moment_Nmm = 0.0;  // interpolation error of M at the answer
   std::vector<HistoryRow> history;
   std::vector<RootInfo> roots;  // interp only
   std::string message;          // why not converged
 };
+
+// A series step's start: the previous step's equilibrium (secant: θ⁽¹⁾ = previous, θ⁽⁰⁾ one
+// degree below it, as the paper's Table 5 suggests; other methods: θ⁽⁰⁾ = previous).
+SolveOptions series_step_options(SolveOptions options, double previous_theta_deg);
+// Throws InputError naming the step's t for a non-finite t or F or an activation outside [0, 1].
+void validate_series(const std::vector<SeriesStep>& steps);
 
 class Engine {
  public:
@@ -112,8 +141,16 @@ class Engine {
 
   const ForceSource& source() const { return *source_; }
 
+  // Where one solve's forces came from, summed over every evaluation it made.
+  struct SourceTally {
+    int table_samples = 0, live_samples = 0, fe_solves = 0;
+    void add(const ForceSample& s);
+  };
+
  private:
-  Answer finish(Answer a, const SolveOptions& options) const;
+  MomentState moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N,
+                             SourceTally& tally) const;
+  Answer finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const;
   std::shared_ptr<const ForceSource> source_;
 };
 

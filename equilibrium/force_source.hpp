@@ -1,7 +1,8 @@
 #pragma once
 // Where muscle forces come from. The engine only sees ForceSource; TableForceSource serves a
-// schema-v1 table through the bicubic interpolant. A live-FE source (a later issue) implements
-// the same interface and can take over queries the table cannot answer with trust.
+// schema-v1 table through the bicubic interpolant. The live-FE source (tabulate/
+// live_force_source.hpp, which needs the FE model and so cannot live in this library)
+// implements the same interface and takes over the queries the table cannot answer with trust.
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,11 @@ struct ForceSample {
   SurfaceSample biceps;  // B(θ, α_B) and its derivatives, N
   SurfaceSample triceps; // T(θ, α_T) and its derivatives, N
   LeverArmSample levers;
+  // Provenance: true where that muscle's force came from a live FE solve rather than the
+  // table; fe_solves counts the FE solves this evaluation ran (0 for table data or a
+  // cached live state). The engine sums them into Answer::source and Answer::fe_solves.
+  bool biceps_live = false, triceps_live = false;
+  int fe_solves = 0;
   bool trusted() const { return biceps.trusted && triceps.trusted; }
 };
 

@@ -54,6 +54,42 @@ RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const Root
   return r;
 }
 
+RootResult solve_secant_from_slope(const ProbeFn& f, double x1, double slope1, const RootOptions& opt) {
+  RootResult r;
+  double x = std::clamp(x1, opt.lo, opt.hi), slope = slope1;
+  double x_prev = kNoBracket, m_prev = kNoBracket;
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    const Probe p = probe(f, x, r);
+    if (i > 1) {
+      const double quotient = (p.moment_Nmm - m_prev) / (x - x_prev);  // paper eq. 30 / eq. 33
+      if (std::isfinite(quotient) && quotient != 0.0 && (quotient > 0.0) == (slope1 > 0.0)) slope = quotient;
+    }
+    record(r, opt, x, p.moment_Nmm, slope);
+    r.x = x;
+    r.moment_Nmm = p.moment_Nmm;
+    r.slope = p.slope;
+    r.iterations = i;
+    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
+      r.converged = true;
+      return r;
+    }
+    if (!std::isfinite(p.moment_Nmm)) {
+      r.message = "M is not finite at x = " + std::to_string(x);
+      return r;
+    }
+    const double x_next = std::clamp(x - p.moment_Nmm / slope, opt.lo, opt.hi);  // paper eq. 29 / eq. 32, clamped
+    if (x_next == x) {
+      r.message = "secant step pinned at x = " + std::to_string(x) + " (no root in range?)";
+      return r;
+    }
+    x_prev = x;
+    m_prev = p.moment_Nmm;
+    x = x_next;
+  }
+  r.message = "secant did not reach |M| <= tol in " + std::to_string(opt.max_iterations) + " iterations";
+  return r;
+}
+
 RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt, double bracket_lo,
                         double bracket_hi) {
   RootResult r;

@@ -46,6 +46,13 @@ struct RootResult {
 // x1 the first iterate; iterates are clamped to [lo, hi].
 RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt);
 
+// Secant started at a predicted root x1 with a known slope there (issue 5 "--live": the
+// table's answer and its dM/dx start the live-FE solve, so no auxiliary point is spent). The
+// first step is x1 − M(x1)/slope1; later steps use the quotient of the last two iterates. A
+// quotient that is not finite, is zero, or has the other sign than slope1 (two nearly equal
+// moments, or a kink) is replaced by the last good slope. Iterates are clamped to [lo, hi].
+RootResult solve_secant_from_slope(const ProbeFn& f, double x1, double slope1, const RootOptions& opt);
+
 // Newton with the interpolant's derivative, safeguarded: steps are clamped to [lo, hi], and
 // once a sign change is known a step leaving the bracket is replaced by bisection.
 // bracket_lo/hi (optional, NaN for none) give a known sign-change interval.

@@ -1,0 +1,194 @@
+// `elbow compare`: the paper's scenarios (reference state, Tables 2–5) on the force table and
+// on live FE side by side, with the paper's published values (eq::compare_paper_scenarios).
+// Exit 0 when every scenario converged on both sides, 3 otherwise (after printing all rows).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/force_setup.hpp"
+#include "equilibrium/csv_table.hpp"
+#include "equilibrium/paper_comparison.hpp"
+#include "equilibrium/predictor_corrector.hpp"
+#include "fe_core/errors.hpp"
+
+namespace elbow::app {
+namespace {
+
+using nlohmann::json;
+using namespace elbow::eq;
+
+struct CompareFlags {
+  std::string table, model, method = "secant";
+  std::optional<double> tol_Nmm;
+  bool json = false, csv = false;
+};
+
+std::vector<SeriesStep> read_series(const std::string& path) {
+  const CsvTable csv = CsvTable::read(path);
+  const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"), cf = csv.column("force_N");
+  std::vector<SeriesStep> steps;
+  for (std::size_t r = 0; r < csv.size(); ++r)
+    steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
+  return steps;
+}
+
+json side_json(const ComparisonRow& r, const ComparisonSide& s) {
+  if (!s.answer) return {{"converged", false}, {"error", s.error}};
+  const Answer& a = *s.answer;
+  json j{{"converged", true},   {"value", r.value(a)},   {"moment_Nmm", a.moment_Nmm}, {"iterations", a.iterations},
+         {"fe_solves", a.fe_solves}, {"wall_s", a.wall_s}, {"trusted", a.trusted},     {"source", a.source},
+         {"biceps_force_N", a.biceps_force_N}, {"triceps_force_N", a.triceps_force_N}};
+  if (a.prediction) j["predicted_by_table"] = a.prediction->converged;
+  return j;
+}
+
+std::optional<double> difference(const ComparisonRow& r) {
+  if (!r.table.answer || !r.live.answer) return std::nullopt;
+  return r.value(*r.live.answer) - r.value(*r.table.answer);
+}
+
+void print_json(const ForceSetup& setup, const Comparison& c) {
+  json rows = json::array();
+  int fe = 0;
+  double wall = 0;
+  for (const auto& r : c.rows) {
+    json j{{"scenario", r.scenario}, {"quantity", r.quantity}, {"table", side_json(r, r.table)},
+           {"live", side_json(r, r.live)}};
+    j["paper"] = {{"value", r.paper_value ? json(*r.paper_value) : json(nullptr)},
+                  {"iterations", r.paper_iterations ? json(*r.paper_iterations) : json(nullptr)}};
+    const auto d = difference(r);
+    j["live_minus_table"] = d ? json(*d) : json(nullptr);
+    if (r.live.answer) {
+      fe += r.live.answer->fe_solves;
+      wall += r.live.answer->wall_s;
+    }
+    rows.push_back(j);
+  }
+  json out{{"table", setup.table_path},
+           {"model", setup.model_path},
+           {"model_hash_matches", setup.hash_matches()},
+           {"reference_force_N", c.reference_force_N},
+           {"rows", rows},
+           {"live_fe_solves", fe},
+           {"live_wall_s", wall},
+           {"all_converged", c.all_converged()}};
+  std::cout << out.dump(2) << "\n";
+}
+
+void print_csv(const Comparison& c) {
+  std::printf(
+      "scenario,quantity,paper_value,paper_iterations,table_value,table_moment_Nmm,table_iterations,table_wall_s,"
+      "table_trusted,live_value,live_moment_Nmm,live_evaluations,live_fe_solves,live_wall_s,live_minus_table,error\n");
+  for (const auto& r : c.rows) {
+    std::printf("%s,%s,", r.scenario.c_str(), r.quantity.c_str());
+    if (r.paper_value) std::printf("%.9g", *r.paper_value);
+    std::printf(",");
+    if (r.paper_iterations) std::printf("%d", *r.paper_iterations);
+    std::printf(",");
+    if (const auto& a = r.table.answer)
+      std::printf("%.9g,%.6e,%d,%.6g,%d,", r.value(*a), a->moment_Nmm, a->iterations, a->wall_s, a->trusted ? 1 : 0);
+    else
+      std::printf(",,,,,");
+    if (const auto& a = r.live.answer)
+      std::printf("%.9g,%.6e,%d,%d,%.6g,", r.value(*a), a->moment_Nmm, a->iterations, a->fe_solves, a->wall_s);
+    else
+      std::printf(",,,,,");
+    if (const auto d = difference(r)) std::printf("%.6e", *d);
+    std::string err = !r.table.answer ? "table: " + r.table.error : (!r.live.answer ? "live: " + r.live.error : "");
+    for (char& ch : err)
+      if (ch == ',' || ch == '\n') ch = ';';
+    std::printf(",%s\n", err.c_str());
+  }
+}
+
+void print_text(const ForceSetup& setup, const Comparison& c) {
+  std::printf("table %s (model hash %s %s)\nlive FE model %s\n", setup.table_path.c_str(),
+              setup.hash_matches() ? "matches" : "DIFFERS from", setup.model_path.c_str(), setup.model_path.c_str());
+  std::printf("reference force F = %.6f N (the table's), used by Tables 2-4 on both sides; M by MODEL.md's sign\n\n",
+              c.reference_force_N);
+  std::printf("%-15s %-9s | %10s %5s | %11s %9s %5s %8s | %11s %9s %5s %4s %7s | %10s\n", "", "", "paper", "", "table",
+              "", "", "", "live FE", "", "", "", "", "live-table");
+  std::printf("%-15s %-9s | %10s %5s | %11s %9s %5s %8s | %11s %9s %5s %4s %7s | %10s\n", "scenario", "solves",
+              "value", "iters", "value", "|M| N*mm", "iters", "wall s", "value", "|M| N*mm", "evals", "FE", "wall s",
+              "");
+  int fe = 0;
+  double wall = 0;
+  std::vector<std::string> notes;
+  for (const auto& r : c.rows) {
+    std::printf("%-15s %-9s | ", r.scenario.c_str(), r.quantity.c_str());
+    if (r.paper_value)
+      std::printf("%10.4f ", *r.paper_value);
+    else
+      std::printf("%10s ", "-");
+    if (r.paper_iterations)
+      std::printf("%5d | ", *r.paper_iterations);
+    else
+      std::printf("%5s | ", "-");
+    if (const auto& a = r.table.answer)
+      std::printf("%11.6f%s %8.1e %5d %8.1e | ", r.value(*a), a->trusted ? " " : "*", std::abs(a->moment_Nmm),
+                  a->iterations, a->wall_s);
+    else
+      std::printf("%11s  %8s %5s %8s | ", "failed", "", "", "");
+    if (const auto& a = r.live.answer) {
+      std::printf("%11.6f %9.1e %5d %4d %7.2f | ", r.value(*a), std::abs(a->moment_Nmm), a->iterations, a->fe_solves,
+                  a->wall_s);
+      fe += a->fe_solves;
+      wall += a->wall_s;
+    } else {
+      std::printf("%11s %9s %5s %4s %7s | ", "failed", "", "", "", "");
+    }
+    if (const auto d = difference(r))
+      std::printf("%10.2e\n", *d);
+    else
+      std::printf("%10s\n", "-");
+    if (!r.table.answer) notes.push_back(r.scenario + ", table: " + r.table.error);
+    if (!r.live.answer) notes.push_back(r.scenario + ", live FE: " + r.live.error);
+  }
+  std::printf("\nlive FE total: %d FE solves, %.2f s wall; live evals = live FE evaluations of M (each solves the "
+              "muscles whose state changed)\n",
+              fe, wall);
+  if (!setup.hash_matches()) std::printf("* table answer untrusted: the table was made from another model\n");
+  for (const auto& n : notes) std::printf("failed: %s\n", n.c_str());
+}
+
+}  // namespace
+
+void register_compare_command(CLI::App& app) {
+  auto f = std::make_shared<CompareFlags>();
+  auto* cmd = app.add_subcommand("compare", "the paper's scenarios (reference state, Tables 2-5) on the table and on "
+                                            "live FE side by side, with the paper's values");
+  cmd->add_option("--table", f->table, "force table (HDF5); default: the shipped data/elbow_table.h5");
+  cmd->add_option("--model", f->model, "model configuration (TOML) solved live; default: data/upper_limb.toml");
+  cmd->add_option("--method", f->method, "the table's method (secant is the paper's)")->capture_default_str();
+  cmd->add_option("--tol", f->tol_Nmm, "live |M| tolerance, N*mm (default 1e-3; the table uses the paper's 1e-5)");
+  auto* js = cmd->add_flag("--json", f->json, "JSON output");
+  auto* cs = cmd->add_flag("--csv", f->csv, "CSV output, one row per scenario");
+  js->excludes(cs);
+  cmd->callback([f] {
+    SolveOptions to;
+    to.method = parse_method(f->method);
+    SolveOptions lo = to;
+    lo.tol_Nmm = f->tol_Nmm.value_or(kLiveTol_Nmm);
+    if (!(lo.tol_Nmm > 0.0) || !std::isfinite(lo.tol_Nmm)) throw InputError("--tol must be > 0");
+    const std::vector<SeriesStep> table5 = read_series(ELBOW_TABLE5_SERIES);
+    const ForceSetup setup = load_force_setup({f->table, f->model, true});
+    const auto table = table_engine(setup);
+    const PredictorCorrector live(table, live_engine(setup));
+    const Comparison c = compare_paper_scenarios(*table, live, table5, to, lo);
+    if (f->json)
+      print_json(setup, c);
+    else if (f->csv)
+      print_csv(c);
+    else
+      print_text(setup, c);
+    std::fflush(stdout);
+    if (!c.all_converged()) throw NotConverged("some scenarios did not converge (see the rows marked failed)");
+  });
+}
+
+}  // namespace elbow::app

@@ -1,0 +1,82 @@
+#pragma once
+// Muscle forces from live FE solves of the model where a force table cannot give them with
+// trust (issue 5, "live-FE fallback"), or everywhere (issue 5, "--live"); an eq::ForceSource,
+// so the equilibrium engine runs on it unchanged.
+//
+// Fallback mode: each muscle's table sample is used as it is when trusted; a muscle whose own
+// sample is untrusted — an unconverged node in its stencil, a table made from another model
+// (its model_sha256 is not this model's), or a query off the grid — is solved live instead.
+// Live mode: every muscle sample is solved live (the table only supplies slopes and the grid).
+//
+// A live solve continues from that muscle's previous live state (MuscleModel continuation);
+// the first one ramps the pre-stretch in at θ₀ (a cold solve, ~5 s on the default mesh). The
+// table holds forces, not FE states, so it cannot warm-start the first one. Every live result
+// is cached by its exact (θ, α): the engine's re-evaluations at iterates it has already seen
+// (history rows, the reported state) cost no solve.
+//
+// Derivatives of a live value are the table surface's (with unconverged nodes filled in
+// along θ): only a Jacobian approximation for Newton's steps and the reported slope; the
+// values, and so |M| ≤ tol, are the live ones. A live solve that does not converge throws
+// elbow::NotConverged (exit 3): it never becomes data.
+//
+// Not thread-safe: evaluate() is const as the ForceSource interface asks, but advances the
+// FE models. Use one source per thread.
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "equilibrium/bicubic.hpp"
+#include "equilibrium/force_source.hpp"
+#include "equilibrium/lever_arms.hpp"
+#include "tabulate/model_config.hpp"
+#include "tabulate/muscle_model.hpp"
+
+namespace elbow::model {
+
+class LiveForceSource final : public eq::ForceSource {
+ public:
+  enum class Mode { fallback, live };
+
+  LiveForceSource(const eq::ForceTable& table, const LoadedModel& model, Mode mode);
+  LiveForceSource(const LiveForceSource&) = delete;
+  LiveForceSource& operator=(const LiveForceSource&) = delete;
+
+  eq::ForceSample evaluate(double theta_deg, double alpha_b, double alpha_t) const override;
+  const std::vector<double>& theta_nodes() const override { return table_.theta_nodes(); }
+  const std::vector<double>& alpha_nodes(eq::Muscle m) const override { return table_.alpha_nodes(m); }
+  std::string name() const override { return "table"; }  // what an answer without live data came from
+
+  Mode mode() const { return mode_; }
+  bool table_model_matches() const { return table_.model_hash_matches(); }
+  const LoadedModel& model() const { return *model_; }
+  // Totals over the source's life (Answer::fe_solves counts per answer).
+  int fe_solves() const { return fe_solves_; }
+  double fe_wall_s() const { return fe_wall_s_; }
+
+ private:
+  // One muscle's force at (θ, α) from the cache or a live solve; counts the solve in *solves.
+  double live_force_N(int muscle, double theta_deg, double alpha, int* solves) const;
+  eq::SurfaceSample live_sample(int muscle, double theta_deg, double alpha, int* solves) const;
+
+  eq::TableForceSource table_;                   // expects this model's hash
+  std::array<eq::BicubicSurface, 2> jacobian_;   // the table with holes filled, for slopes only
+  std::unique_ptr<const LoadedModel> model_;     // stable address: MuscleModel keeps a reference
+  eq::LeverArms levers_;                         // the model's own (MODEL.md §2)
+  Mode mode_;
+  mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
+  mutable std::array<std::map<std::pair<double, double>, double>, 2> cache_;  // (θ, α) → force_N
+  mutable int fe_solves_ = 0;
+  mutable double fe_wall_s_ = 0.0;
+};
+
+// A copy of one muscle's force surface with every unconverged or non-finite node replaced by
+// linear interpolation along θ between the nearest good nodes of its α column (the nearest
+// one at the ends), then along α for columns with none, all marked converged: a surface
+// whose slopes exist everywhere. Zero where the muscle has no data at all.
+eq::RowMatrixXd fill_table_holes(const std::vector<double>& theta_deg, const std::vector<double>& alpha,
+                                 const eq::RowMatrixXd& force_N, const eq::RowMatrixXu8& converged);
+
+}  // namespace elbow::model
