@@ -194,6 +194,31 @@ TEST(LiveForceSource, UnconvergedNodeFallsBackForThatMuscleOnly) {
   EXPECT_NEAR(a.theta_deg, kTheta, 0.05);
 }
 
+// Off the grid (θ = 60° on a 62.5°..70° table) the table is untrusted, so the hybrid solves
+// live there; a forward solve reaches a root off the grid only when allowed to (beyond_grid).
+TEST(LiveForceSource, OffTheGridIsLiveAndBeyondGridReachesARootThere) {
+  const auto hybrid = source(coarse().table, LiveForceSource::Mode::fallback);
+  const eq::Engine engine(hybrid);
+  const eq::Answer s = engine.state({60.0, kAlphaB, kAlphaT}, {});
+  ASSERT_TRUE(s.converged);
+  EXPECT_EQ(s.source, "live-fe");
+  EXPECT_EQ(s.fe_solves, 2);
+  EXPECT_NEAR(s.biceps_force_N, direct_force_N("biceps", 60.0, kAlphaB), 1e-9 * s.biceps_force_N);
+
+  eq::SolveOptions o;
+  o.theta0_deg = 65.0;
+  const eq::Answer inside = engine.forward({kAlphaB, kAlphaT, s.force_N}, o);
+  EXPECT_FALSE(inside.converged);  // iterates clamped to the grid: pinned at 62.5°
+  EXPECT_DOUBLE_EQ(inside.theta_deg, 62.5);
+  o.beyond_grid = true;
+  const eq::Answer beyond = engine.forward({kAlphaB, kAlphaT, s.force_N}, o);
+  ASSERT_TRUE(beyond.converged) << beyond.message;
+  EXPECT_NEAR(beyond.theta_deg, 60.0, 1e-6);
+  EXPECT_LE(std::abs(beyond.moment_Nmm), 1e-5);
+  EXPECT_TRUE(beyond.source == "live-fe" || beyond.source == "mixed") << beyond.source;
+  EXPECT_GT(beyond.fe_solves, 0);
+}
+
 TEST(LiveForceSource, FillTableHolesInterpolatesAlongThetaThenAlpha) {
   const std::vector<double> theta{10, 20, 40}, alpha{0, 0.5, 1};
   eq::RowMatrixXd f(3, 3);
