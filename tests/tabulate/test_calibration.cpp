@@ -42,7 +42,7 @@ TEST(Calibration, WritesValuesInPlaceKeepingCommentsAndOtherMuscle) {
   // The biceps (same key names in another section) keeps its values.
   EXPECT_DOUBLE_EQ(after.config.biceps.material.lambda_pre_M, before.config.biceps.material.lambda_pre_M);
   EXPECT_EQ(after.config.biceps.geometry.belly_half_axes_mm, before.config.biceps.geometry.belly_half_axes_mm);
-  EXPECT_NE(out.find("# bipennate: +15 deg medial, -15 deg lateral"), std::string::npos);
+  EXPECT_NE(out.find("# wide insertion tendon on the olecranon"), std::string::npos);
   EXPECT_NE(after.sha256, before.sha256);
   EXPECT_THROW(write_knobs_into("[model]\nx = 1\n", "triceps", m), elbow::InputError);
 }

@@ -39,7 +39,7 @@ TEST(ModelConfig, DefaultFileLoadsWithTableOneMaterials) {
   EXPECT_DOUBLE_EQ(m.config.triceps.material.c3_M_MPa, 4.02e-7);
   EXPECT_DOUBLE_EQ(m.config.triceps.material.lambda_opt, 1.30);
   EXPECT_TRUE(m.config.triceps.geometry.aponeurosis);
-  EXPECT_DOUBLE_EQ(m.config.triceps.geometry.pennation_deg, 15.0);
+  EXPECT_DOUBLE_EQ(m.config.triceps.geometry.pennation_deg, 0.0);  // docs/calibration.md: why not 15
   EXPECT_EQ(m.sha256.size(), 64u);
 }
 
