@@ -1,6 +1,7 @@
 // `elbow calibrate`: fit the parametric geometry to the paper's force tables (NLopt), or
 // with --check compare the current model with them on a dense grid.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,7 @@ struct CalibrateOptions {
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
   std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
+  std::string table;  // --check against a tabulated table instead of new solves
   bool write = false, check = false, json = false;
 };
 
@@ -77,8 +79,9 @@ nlohmann::json comparison_json(const model::Comparison& c, const std::string& mu
 void print_comparison(const std::string& muscle, const model::Comparison& c) {
   std::printf("%s: %zu points, RMS relative deviation %.1f %%, max %.1f %%, %d not converged, %.0f s\n", muscle.c_str(),
               c.points.size(), 100 * c.rms_relative, 100 * c.max_relative, c.n_failed, c.wall_s);
-  std::printf("  mean fibre stretch at theta_0, alpha 0: %.4f (all points), %.4f (muscle tissue)\n", c.mean_stretch_all,
-              c.mean_stretch_muscle);
+  if (std::isfinite(c.mean_stretch_all))
+    std::printf("  mean fibre stretch at theta_0, alpha 0: %.4f (all points), %.4f (muscle tissue)\n", c.mean_stretch_all,
+                c.mean_stretch_muscle);
   std::printf("  %s\n", shape_of(c, muscle).dump().c_str());
 }
 
@@ -95,8 +98,10 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--check", opt->check, "only compare the current model with the paper on the --theta x --alpha grid");
   cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
   cmd->add_option("--alpha", opt->check_alpha, "--check: alpha axis (start:stop:step or a list)")->capture_default_str();
+  cmd->add_option("--table", opt->table, "--check: compare this force table (e.g. from elbow tabulate) instead of solving");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
+    if (!opt->table.empty() && !opt->check) throw InputError("--table needs --check");
     for (const auto& m : opt->muscles)
       if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
     if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
@@ -110,9 +115,15 @@ void register_calibrate_command(CLI::App& app) {
       for (double t : theta)
         for (double a : alpha) model::check_state_input(t, a);
       std::vector<model::Comparison> results(n);
-      run_per_muscle(n, [&](std::size_t i) {
-        results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, theta, alpha);
-      });
+      if (!opt->table.empty()) {
+        const eq::ForceTable table = eq::read_table(opt->table);
+        for (std::size_t i = 0; i < n; ++i)
+          results[i] = model::compare_table_with_paper(table, opt->muscles[i], paper, theta, alpha);
+      } else {
+        run_per_muscle(n, [&](std::size_t i) {
+          results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, theta, alpha);
+        });
+      }
       for (std::size_t i = 0; i < n; ++i) {
         if (opt->json) out[opt->muscles[i]] = comparison_json(results[i], opt->muscles[i]);
         else print_comparison(opt->muscles[i], results[i]);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -42,6 +43,22 @@ double ComparisonPoint::relative_error() const {
   return converged ? (model_N - paper_N) / std::max(paper_N, 50.0) : 1.0;
 }
 
+namespace {
+
+// RMS, maximum and failures over the points (relative errors as in ComparisonPoint).
+void summarise(Comparison& c) {
+  double sum2 = 0.0;
+  for (const ComparisonPoint& p : c.points) {
+    const double r = p.relative_error();
+    sum2 += r * r;
+    c.max_relative = std::max(c.max_relative, std::abs(r));
+    c.n_failed += p.converged ? 0 : 1;
+  }
+  c.rms_relative = c.points.empty() ? 0.0 : std::sqrt(sum2 / double(c.points.size()));
+}
+
+}  // namespace
+
 Comparison compare_with_paper(const ModelConfig& config, const std::string& muscle, const eq::ForceTable& paper,
                               const std::vector<double>& theta_deg, const std::vector<double>& alpha) {
   const auto start = std::chrono::steady_clock::now();
@@ -62,15 +79,32 @@ Comparison compare_with_paper(const ModelConfig& config, const std::string& musc
       c.points.push_back(p);
     }
   }
-  double sum2 = 0.0;
-  for (const ComparisonPoint& p : c.points) {
-    const double r = p.relative_error();
-    sum2 += r * r;
-    c.max_relative = std::max(c.max_relative, std::abs(r));
-    c.n_failed += p.converged ? 0 : 1;
-  }
-  c.rms_relative = std::sqrt(sum2 / double(c.points.size()));
+  summarise(c);
   c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return c;
+}
+
+Comparison compare_table_with_paper(const eq::ForceTable& table, const std::string& muscle,
+                                    const eq::ForceTable& paper, const std::vector<double>& theta_deg,
+                                    const std::vector<double>& alpha) {
+  const eq::MuscleTable& pm = paper_muscle(paper, muscle);
+  const eq::MuscleTable& tm = paper_muscle(table, muscle);
+  const eq::BicubicSurface surface(paper.theta_deg, pm.alpha, pm.force_N, pm.converged);
+  auto index_of = [](const std::vector<double>& axis, double v, const char* what) {
+    const auto it = std::find_if(axis.begin(), axis.end(), [&](double x) { return std::abs(x - v) <= 1e-9; });
+    if (it == axis.end())
+      throw InputError(std::string("--table: ") + what + " " + std::to_string(v) + " is not a node of the table");
+    return Eigen::Index(it - axis.begin());
+  };
+  Comparison c;
+  c.mean_stretch_all = c.mean_stretch_muscle = std::numeric_limits<double>::quiet_NaN();  // not in a table
+  for (double t : theta_deg)
+    for (double a : alpha) {
+      const Eigen::Index i = index_of(table.theta_deg, t, "theta"), j = index_of(tm.alpha, a, "alpha");
+      ComparisonPoint p{t, a, surface.evaluate(t, a).value, tm.force_N(i, j), tm.converged(i, j) != 0};
+      c.points.push_back(p);
+    }
+  summarise(c);
   return c;
 }
 

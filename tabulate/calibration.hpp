@@ -45,6 +45,13 @@ struct Comparison {
 Comparison compare_with_paper(const ModelConfig& config, const std::string& muscle, const eq::ForceTable& paper,
                               const std::vector<double>& theta_deg, const std::vector<double>& alpha);
 
+// The same comparison for a tabulated table (e.g. `elbow tabulate`'s output) instead of new
+// solves: every (θ, α) must be a node of the table (InputError otherwise); mean stretches
+// are NaN (a table does not hold them).
+Comparison compare_table_with_paper(const eq::ForceTable& table, const std::string& muscle,
+                                    const eq::ForceTable& paper, const std::vector<double>& theta_deg,
+                                    const std::vector<double>& alpha);
+
 struct CalibrationOptions {
   std::vector<double> theta_deg{10, 50, 90, 130, 150};
   std::vector<double> alpha{0.0, 1.0};  // B and T are close to linear in α (paper tables)

@@ -1,0 +1,70 @@
+// The shipped default table (data/elbow_table.h5, issue 5 "Shipped default"): it was made by
+// `elbow tabulate` from the shipped model, every node converged, and a few of its nodes solved
+// again live on the default mesh give the stored values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "equilibrium/table_file.hpp"
+#include "tabulate/model_config.hpp"
+#include "tabulate/muscle_model.hpp"
+
+using namespace elbow::model;
+
+namespace {
+
+const std::string kTable = std::string(ELBOW_SOURCE_DIR) + "/data/elbow_table.h5";
+
+Eigen::Index node(const std::vector<double>& axis, double v) {
+  for (std::size_t i = 0; i < axis.size(); ++i)
+    if (std::abs(axis[i] - v) < 1e-9) return Eigen::Index(i);
+  ADD_FAILURE() << v << " is not a node";
+  return 0;
+}
+
+}  // namespace
+
+TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
+  ASSERT_TRUE(std::filesystem::exists(kTable)) << kTable;
+  const elbow::eq::ForceTable t = elbow::eq::read_table(kTable);
+  const LoadedModel model = load_model_config(default_model_path());
+  EXPECT_EQ(t.model_sha256, model.sha256) << "data/elbow_table.h5 is stale: re-run scripts/make_default_table.sh";
+  ASSERT_EQ(t.theta_deg.size(), 141u);
+  EXPECT_EQ(t.theta_deg.front(), 10.0);
+  EXPECT_EQ(t.theta_deg.back(), 150.0);
+  for (const auto* m : {&t.biceps, &t.triceps}) {
+    ASSERT_EQ(m->alpha.size(), 11u);
+    EXPECT_EQ(m->converged.size(), 141 * 11);
+    // The optional datasets the tabulator can fill without fields are there.
+    EXPECT_EQ(m->contact_force_N.size(), 141 * 11);
+    EXPECT_EQ(m->hinge_moment_Nmm.size(), 141 * 11);
+    EXPECT_EQ(m->reaction_N.rows(), 141 * 11);
+    EXPECT_TRUE(m->fibre_stretch.empty());  // kept small: no fields
+  }
+  EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
+}
+
+// Three nodes from different segments and α, each solved cold from the reference state by
+// MuscleModel's own continuation (another path than the tabulator's chains): the same
+// equilibrium to solver precision.
+TEST(DefaultTable, NodesSolvedLiveMatchTheStoredForces) {
+  ASSERT_TRUE(std::filesystem::exists(kTable)) << kTable;
+  const elbow::eq::ForceTable t = elbow::eq::read_table(kTable);
+  const LoadedModel model = load_model_config(default_model_path());
+  struct Node {
+    const char* muscle;
+    double theta_deg, alpha;
+  };
+  for (const Node& n : {Node{"triceps", 70.0, 0.3}, Node{"biceps", 70.0, 0.9}, Node{"triceps", 35.0, 1.0}}) {
+    const elbow::eq::MuscleTable& m = std::string(n.muscle) == "biceps" ? t.biceps : t.triceps;
+    const Eigen::Index i = node(t.theta_deg, n.theta_deg), j = node(m.alpha, n.alpha);
+    ASSERT_EQ(m.converged(i, j), 1) << n.muscle << " " << n.theta_deg << " " << n.alpha;
+    MuscleModel live(model.config, n.muscle);
+    const MuscleState s = live.solve(n.theta_deg, n.alpha);
+    ASSERT_TRUE(s.converged) << s.failure;
+    EXPECT_NEAR(m.force_N(i, j), s.force_N, 1e-6 * s.force_N) << n.muscle << " " << n.theta_deg << " " << n.alpha;
+    EXPECT_NEAR(m.hinge_moment_Nmm(i, j), s.hinge_moment_Nmm, 1e-6 * std::abs(s.hinge_moment_Nmm) + 1e-3);
+    EXPECT_NEAR(m.contact_force_N(i, j), s.contact_force_N, 1e-6 * s.force_N + 1e-6);
+  }
+}
