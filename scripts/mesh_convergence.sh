@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Mesh-convergence study (issue 3): muscle forces at five reference states on the model's
-# default mesh and on one uniform refinement (every cell count doubled), and their change.
+# default mesh and on one refinement, and their change. Along the length the cell count is
+# doubled; across, n becomes 2n - 1 (3 -> 5), because the fat between the heads and the
+# aponeurosis need an odd count (a plain doubling is refused by the configuration check).
 # Usage: scripts/mesh_convergence.sh [MODEL.toml]   (needs a built elbow; minutes per refined state)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -8,12 +10,13 @@ elbow="$root/build/apps/elbow"
 model="${1:-$root/data/upper_limb.toml}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-# Double every `cells = [a, b, c]` line.
+# Refine every `cells = [a, b, c]` line.
 python3 - "$model" "$work/refined.toml" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()
 def double(m):
-    return "cells = [" + ", ".join(str(2 * int(v)) for v in m.group(1).split(",")) + "]"
+    a, b, c = (int(v) for v in m.group(1).split(","))
+    return "cells = [%d, %d, %d]" % (2 * a - 1, 2 * b - 1, 2 * c)
 open(sys.argv[2], "w").write(re.sub(r"cells = \[([0-9, ]+)\]", double, text))
 PY
 # The paper's reference state (both muscles) and the corners where contact matters.
