@@ -195,12 +195,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       if (k > 0 && !walkers[w]->resume())
         throw NotConverged(name + ": chain state at " + std::to_string(walkers[w]->chain_theta) +
                            " deg did not re-converge");
-      // A failed chain step gets one more try by the other continuation that always
-      // exists: from the reference state straight to this node. Deterministic as well.
-      if (!walkers[w]->step(theta, alpha.back(), at_chain[w])) {
-        if (!walkers[w]->start()) throw NotConverged(name + ": cached reference state did not converge");
-        walkers[w]->step(theta, alpha.back(), at_chain[w]);
-      }
+      walkers[w]->step(theta, alpha.back(), at_chain[w]);
     }
     if (!wanted[k]) continue;
     ColumnResult c;

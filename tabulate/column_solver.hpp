@@ -79,9 +79,8 @@ class ColumnSolver {
   using Emit = std::function<void(ColumnResult)>;
   // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and,
   // for every k with wanted[k], solves that node's α column and hands it to emit. The walk
-  // stops after the last wanted node. A chain step that fails is retried once from the
-  // reference state; if that fails too the node is emitted (if wanted) as a non-converged
-  // column and the walk goes on from the last converged chain state; a point
+  // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
+  // non-converged column and the walk goes on from the last converged chain state; a point
   // that fails inside a column leaves the next lower α to start from the last converged one.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
