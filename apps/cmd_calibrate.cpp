@@ -117,6 +117,9 @@ void register_calibrate_command(CLI::App& app) {
       std::vector<model::Comparison> results(n);
       if (!opt->table.empty()) {
         const eq::ForceTable table = eq::read_table(opt->table);
+        if (table.model_sha256 != loaded.sha256)
+          std::fprintf(stderr, "calibrate: note: %s was tabulated from another model than %s (model_sha256 differs)\n",
+                       opt->table.c_str(), opt->model.c_str());
         for (std::size_t i = 0; i < n; ++i)
           results[i] = model::compare_table_with_paper(table, opt->muscles[i], paper, theta, alpha);
       } else {

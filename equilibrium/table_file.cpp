@@ -88,6 +88,15 @@ void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& 
   optional(m.converged_no_contact.rows(), m.converged_no_contact.cols(), "converged_no_contact");
   if ((m.force_no_contact_N.size() > 0) != (m.converged_no_contact.size() > 0))
     fail(label, "/" + muscle + "/force_no_contact_N and converged_no_contact must come together");
+  for (Eigen::Index i = 0; i < m.converged_no_contact.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.converged_no_contact.cols(); ++j) {
+      if (m.converged_no_contact(i, j) > 1)
+        fail(label, "/" + muscle + "/converged_no_contact[" + std::to_string(i) + "," + std::to_string(j) +
+                        "] is not 0 or 1");
+      if (m.converged_no_contact(i, j) == 1 && !std::isfinite(m.force_no_contact_N(i, j)))
+        fail(label, "/" + muscle + "/force_no_contact_N[" + std::to_string(i) + "," + std::to_string(j) +
+                        "] is NaN or infinite at a converged node");
+    }
   if (m.reaction_N.size() > 0 &&
       (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
     fail(label, "/" + muscle + "/reaction_N does not have shape " + want + "x3");

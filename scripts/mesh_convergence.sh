@@ -26,8 +26,13 @@ for s in $states; do
   IFS=: read -r muscle theta alpha <<<"$s"
   row=()
   for m in "$model" "$work/refined.toml"; do
-    json="$("$elbow" muscle-force --muscle "$muscle" --theta "$theta" --alpha "$alpha" --model "$m" --json)"
-    row+=("$(python3 -c 'import json,sys; d=json.loads(sys.argv[1]); print(d["force_N"] if d["converged"] else "nan", d["wall_s"])' "$json")")
+    # A state that does not converge exits 3 with its JSON (converged = false): reported as nan.
+    json="$("$elbow" muscle-force --muscle "$muscle" --theta "$theta" --alpha "$alpha" --model "$m" --json || true)"
+    row+=("$(python3 -c 'import json,sys
+try:
+    d = json.loads(sys.argv[1]); print(d["force_N"] if d["converged"] else "nan", d["wall_s"])
+except ValueError:
+    print("nan nan")' "$json")")
   done
   read -r f0 t0 <<<"${row[0]}"
   read -r f1 t1 <<<"${row[1]}"

@@ -113,6 +113,11 @@ ColumnResult decode_column(std::string_view bytes) {
   c.no_contact_fields = flags & 4;
   if (flags > 7 || (c.fields || c.no_contact_fields) != (c.n_elements > 0) || (c.no_contact_fields && !c.no_contact))
     throw InputError("column record has invalid flags");
+  // Checked before any allocation, so a corrupt header cannot ask for gigabytes.
+  const std::size_t per_point = 1 + 4 + 8 * 8 + (c.no_contact ? 9 : 0) +
+                                std::size_t(c.n_elements) * 27 * sizeof(float) *
+                                    ((c.fields ? 1 : 0) + (c.no_contact_fields ? 1 : 0));
+  if (std::size_t(n_points) * per_point > bytes.size()) throw InputError("column record is truncated");
   auto get_field = [&](std::vector<float>& f, bool present) {
     if (!present) return;
     f.resize(std::size_t(c.n_elements) * 27);

@@ -106,9 +106,10 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 2: columns come from segment chains (job_segments), not each from θ₀.
-  h << "elbow tabulate checkpoint 2\n"
-    << "segment_columns = " << kSegmentColumns << "\n"
+  // Version 3: columns come from segment chains (job_segments) at the highest α, each column
+  // descending; version 2 chained at α = 0 and gives other numbers.
+  h << "elbow tabulate checkpoint 3\n"
+    << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"

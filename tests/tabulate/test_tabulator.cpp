@@ -48,7 +48,7 @@ class Tabulator : public ::testing::Test {
     TabulateOptions o;
     o.model_path = model_;
     o.out_path = (dir_ / out).string();
-    o.theta = "60:70:5";
+    o.theta = "55:65:5";  // both sides of θ₀ = 60°: two segments per muscle, so a thread reuses its solver
     o.alpha = "0:0.2:0.1";
     o.threads = threads;
     o.quiet = true;
@@ -101,8 +101,9 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
   EXPECT_EQ(t1.lever_arms.source, "paper-polynomial");
   EXPECT_EQ(t1.biceps.n_elements, 3 * 1 * 6);
 
-  // Each column is an ordinary continuation: θ₀, α = 0 → (θ, α₀) → (θ, α₁) → …
-  const std::vector<double> theta{60, 65, 70}, alpha{0, 0.1, 0.2};
+  // Each node equals an ordinary continuation θ₀, α = 0 → (θ, α₀) → (θ, α₁) → … (another path
+  // than the tabulator's chain at α = 0.2 descending): the same equilibrium to solver precision.
+  const std::vector<double> theta{55, 60, 65}, alpha{0, 0.1, 0.2};
   for (int m = 0; m < 2; ++m) {
     const auto& table = m == 0 ? t1.biceps : t1.triceps;
     for (std::size_t i = 0; i < theta.size(); ++i) {
@@ -163,7 +164,7 @@ TEST_F(Tabulator, NoContactCompanionSolvesMatchDirectSolvesWithoutContact) {
 }
 
 TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
-  const std::string header = "elbow tabulate checkpoint 2\nmodel_sha256 = abc\n";
+  const std::string header = "elbow tabulate checkpoint 3\nmodel_sha256 = abc\n";
   const std::string path = (dir_ / "t.ckpt").string();
   {
     CheckpointWriter w = CheckpointWriter::create(path, header);
@@ -197,9 +198,9 @@ TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
   }
   EXPECT_EQ(read_checkpoint(path, header).records.size(), 2u);
 
-  EXPECT_THROW(read_checkpoint(path, "elbow tabulate checkpoint 2\nmodel_sha256 = def\n"), elbow::InputError);
+  EXPECT_THROW(read_checkpoint(path, "elbow tabulate checkpoint 3\nmodel_sha256 = def\n"), elbow::InputError);
   try {
-    read_checkpoint(path, "elbow tabulate checkpoint 2\nmodel_sha256 = def\n");
+    read_checkpoint(path, "elbow tabulate checkpoint 3\nmodel_sha256 = def\n");
   } catch (const elbow::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("model_sha256"), std::string::npos) << e.what();
   }
