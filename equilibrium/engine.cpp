@@ -367,7 +367,9 @@ void validate_series(const std::vector<SeriesStep>& steps) {
   }
 }
 
-std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+std::vector<Answer> solve_series(const std::vector<SeriesStep>& steps, const SolveOptions& options,
+                                 const std::function<Answer(const ForwardQuery&, const SolveOptions&)>& forward,
+                                 const std::string& failed_method, const std::string& failed_source) {
   validate_series(steps);  // before any step is solved: a bad row is reported with its t, no work wasted
   std::vector<Answer> out;
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -377,13 +379,13 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
     try {
       a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);
     } catch (const NotConverged& e) {
-      // Untrusted step: keep the steps already solved, report this one as failed.
-      a.method = method_name(o.method);
+      // Untrusted or failed step: keep the steps already solved, report this one as failed.
+      a.method = failed_method;
       a.alpha_b = st.alpha_b;
       a.alpha_t = st.alpha_t;
       a.force_N = st.force_N;
       a.message = e.what();
-      a.source = source_->name();
+      a.source = failed_source;
     }
     a.scenario = Scenario::series;
     a.t = st.t;
@@ -392,6 +394,12 @@ std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const S
     if (!ok) break;
   }
   return out;
+}
+
+std::vector<Answer> Engine::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
+  return solve_series(
+      steps, options, [this](const ForwardQuery& q, const SolveOptions& o) { return forward(q, o); },
+      method_name(options.method), source_->name());
 }
 
 }  // namespace elbow::eq

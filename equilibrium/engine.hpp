@@ -4,6 +4,7 @@
 // Python module. Forces come from a ForceSource: a table, or a table with live-FE fallback
 // (tabulate/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
 // equilibrium on live FE with the table's answer as predictor.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -116,6 +117,13 @@ struct Answer {
 SolveOptions series_step_options(SolveOptions options, double previous_theta_deg);
 // Throws InputError naming the step's t for a non-finite t or F or an activation outside [0, 1].
 void validate_series(const std::vector<SeriesStep>& steps);
+// The series loop of MODEL.md §7 shared by Engine and the live predictor–corrector: validates
+// every step first, solves each with `forward` from the previous step's θ, and stops at the
+// first failed step. A step whose solve throws NotConverged comes back failed, labelled with
+// failed_method and failed_source.
+std::vector<Answer> solve_series(const std::vector<SeriesStep>& steps, const SolveOptions& options,
+                                 const std::function<Answer(const ForwardQuery&, const SolveOptions&)>& forward,
+                                 const std::string& failed_method, const std::string& failed_source);
 
 class Engine {
  public:

@@ -92,30 +92,10 @@ Answer PredictorCorrector::state(const StateQuery& q, const SolveOptions& o) con
 }
 
 std::vector<Answer> PredictorCorrector::series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const {
-  validate_series(steps);  // before any FE solve
-  std::vector<Answer> out;
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    const auto& st = steps[k];
-    const SolveOptions o = k == 0 ? options : series_step_options(options, out.back().theta_deg);
-    Answer a;
-    try {
-      a = forward({st.alpha_b, st.alpha_t, st.force_N}, o);
-    } catch (const NotConverged& e) {
-      // A live FE solve that did not converge: keep the steps already solved, report this one.
-      a.method = method_name(Method::secant);
-      a.alpha_b = st.alpha_b;
-      a.alpha_t = st.alpha_t;
-      a.force_N = st.force_N;
-      a.message = e.what();
-      a.source = "live-fe";
-    }
-    a.scenario = Scenario::series;
-    a.t = st.t;
-    const bool ok = a.converged;
-    out.push_back(std::move(a));
-    if (!ok) break;
-  }
-  return out;
+  // A live FE solve that does not converge ends the series at that step (the paper's secant).
+  return solve_series(
+      steps, options, [this](const ForwardQuery& q, const SolveOptions& o) { return forward(q, o); },
+      method_name(Method::secant), "live-fe");
 }
 
 }  // namespace elbow::eq
