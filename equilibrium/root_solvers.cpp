@@ -22,6 +22,18 @@ Probe probe(const ProbeFn& f, double x, RootResult& r) {
   return p;
 }
 
+// Takes iterate i at x into r (history row with the slope the method used, last x, M,
+// dM/dx, count); true when it meets the stopping rule |M| <= tol (paper eq. 34).
+bool accept_iterate(RootResult& r, const RootOptions& opt, int i, double x, const Probe& p, double slope_used) {
+  record(r, opt, x, p.moment_Nmm, slope_used);
+  r.x = x;
+  r.moment_Nmm = p.moment_Nmm;
+  r.slope = p.slope;
+  r.iterations = i;
+  r.converged = std::abs(p.moment_Nmm) <= opt.tol_Nmm;
+  return r.converged;
+}
+
 }  // namespace
 
 RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt) {
@@ -32,15 +44,7 @@ RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const Root
   for (int i = 1; i <= opt.max_iterations; ++i) {
     const Probe p = probe(f, x, r);
     const double quotient = (p.moment_Nmm - m_prev) / (x - x_prev);  // paper eq. 30 / eq. 33
-    record(r, opt, x, p.moment_Nmm, quotient);
-    r.x = x;
-    r.moment_Nmm = p.moment_Nmm;
-    r.slope = p.slope;
-    r.iterations = i;
-    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
-      r.converged = true;
-      return r;
-    }
+    if (accept_iterate(r, opt, i, x, p, quotient)) return r;
     if (!std::isfinite(quotient) || quotient == 0.0) {
       r.message = "secant quotient is zero or undefined at x = " + std::to_string(x);
       return r;
@@ -64,15 +68,7 @@ RootResult solve_secant_from_slope(const ProbeFn& f, double x1, double slope1, c
       const double quotient = (p.moment_Nmm - m_prev) / (x - x_prev);  // paper eq. 30 / eq. 33
       if (std::isfinite(quotient) && quotient != 0.0 && (quotient > 0.0) == (slope1 > 0.0)) slope = quotient;
     }
-    record(r, opt, x, p.moment_Nmm, slope);
-    r.x = x;
-    r.moment_Nmm = p.moment_Nmm;
-    r.slope = p.slope;
-    r.iterations = i;
-    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
-      r.converged = true;
-      return r;
-    }
+    if (accept_iterate(r, opt, i, x, p, slope)) return r;
     if (!std::isfinite(p.moment_Nmm)) {
       r.message = "M is not finite at x = " + std::to_string(x);
       return r;
@@ -103,15 +99,7 @@ RootResult solve_newton(const ProbeFn& f, double x_start, const RootOptions& opt
   double x = std::clamp(x_start, opt.lo, opt.hi);
   for (int i = 1; i <= opt.max_iterations; ++i) {
     const Probe p = probe(f, x, r);
-    record(r, opt, x, p.moment_Nmm, p.slope);
-    r.iterations = i;
-    r.x = x;
-    r.moment_Nmm = p.moment_Nmm;
-    r.slope = p.slope;
-    if (std::abs(p.moment_Nmm) <= opt.tol_Nmm) {  // paper eq. 34
-      r.converged = true;
-      return r;
-    }
+    if (accept_iterate(r, opt, i, x, p, p.slope)) return r;
     (p.moment_Nmm < 0 ? x_neg : x_pos) = x;
     const bool bracketed = !std::isnan(x_neg) && !std::isnan(x_pos);
     double x_next = x - p.moment_Nmm / p.slope;  // Newton step, paper eq. 29 with the analytic derivative
