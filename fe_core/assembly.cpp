@@ -140,7 +140,7 @@ void Assembler::assemble_contact(const Eigen::VectorXd& U, Eigen::VectorXd& R, b
   for (const BoundaryFace& face : contact_->faces) {
     gather_face(face, U, Xf, xf);
     const FaceContactResult r =
-        contact_face(*contact_->bone, contact_->penalty_N_per_mm3, Xf, xf, Rf, need_K ? &Kf : nullptr);
+        contact_face(*contact_->bone, contact_->law, Xf, xf, Rf, need_K ? &Kf : nullptr);
     status.contact.add(r);
     if (r.n_active == 0) continue;
     const auto& d = element_dofs_[face.element];
@@ -181,7 +181,7 @@ ContactTotals Assembler::contact_state(const Eigen::VectorXd& U, std::vector<Fac
   FaceVector Rf;
   for (const BoundaryFace& face : contact_->faces) {
     gather_face(face, U, Xf, xf);
-    const FaceContactResult r = contact_face(*contact_->bone, contact_->penalty_N_per_mm3, Xf, xf, Rf, nullptr);
+    const FaceContactResult r = contact_face(*contact_->bone, contact_->law, Xf, xf, Rf, nullptr);
     totals.add(r);
     if (faces) faces->push_back(r);
   }

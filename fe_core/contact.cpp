@@ -111,13 +111,20 @@ std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, const std::vecto
   return all;
 }
 
-FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, const FaceCoordinates& X,
+PenaltyResponse penalty_response(double g, double d) {
+  if (g >= d) return {g, 1.0, 0.5 * g * g - d * d / 12.0};  // MODEL.md §5 (T shifted to stay continuous at δ)
+  // Cubic onset: τ(0) = τ'(0) = 0, τ(δ) = δ, τ'(δ) = 1 (contact.hpp).
+  const double d2 = d * d;
+  return {g * g * (2.0 * d - g) / d2, g * (4.0 * d - 3.0 * g) / d2, g * g * g * (8.0 * d - 3.0 * g) / (12.0 * d2)};
+}
+
+FaceContactResult contact_face(const RigidBone& bone, const ContactPenalty& law, const FaceCoordinates& X,
                                const FaceCoordinates& x, FaceVector& R, FaceMatrix* K) {
   const FaceRule& rule = face_rule();
   R.setZero();
   if (K) K->setZero();
   FaceContactResult out;
-  const double eps = penalty_N_per_mm3;
+  const double eps = law.penalty_N_per_mm3;
   for (int g = 0; g < n_face_points; ++g) {
     const Vec3 xg = x.transpose() * rule.N[g];
     out.x_mm[g] = xg;
@@ -127,17 +134,18 @@ FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, 
     if (!(gap > 0.0)) continue;
     const Vec3 Xs = X.transpose() * rule.dN_ds[g], Xt = X.transpose() * rule.dN_dt[g];
     const double dA = Xs.cross(Xt).norm() * rule.weight[g];  // reference area element
-    const Vec3 t = eps * gap * s.grad;                        // paper eq. 19: t = ε g ∇φ
+    const PenaltyResponse tau = penalty_response(gap, law.onset_mm);
+    const Vec3 t = eps * tau.tau_mm * s.grad;                 // paper eq. 19: t = ε g ∇φ (τ = g past the onset)
     ++out.n_active;
     out.max_penetration_mm = std::max(out.max_penetration_mm, gap);
     out.traction_MPa[g] = t.norm();
     out.force_N += t * dA;
     out.normal_integral_N += t.norm() * dA;
-    out.energy_Nmm += 0.5 * eps * gap * gap * dA;  // penalty potential ½ ε g²
+    out.energy_Nmm += eps * tau.energy_mm2 * dA;  // penalty potential ε T(g), ½ ε g² past the onset
     for (int a = 0; a < n_face_nodes; ++a) R.segment<3>(3 * a) -= rule.N[g][a] * dA * t;  // paper eq. 20
     if (!K) continue;
-    // paper eq. 22: d(g ∇φ)/dx = −∇φ∇φᵀ + g H_φ, the Heaviside of g gives the active set.
-    const Mat3 D = eps * dA * (s.grad * s.grad.transpose() - gap * s.hess);
+    // paper eq. 22: d(τ ∇φ)/dx = −τ' ∇φ∇φᵀ + τ H_φ, the Heaviside of g gives the active set.
+    const Mat3 D = eps * dA * (tau.dtau * s.grad * s.grad.transpose() - tau.tau_mm * s.hess);
     for (int b = 0; b < n_face_nodes; ++b)
       for (int a = 0; a < n_face_nodes; ++a) K->block<3, 3>(3 * a, 3 * b) += (rule.N[g][a] * rule.N[g][b]) * D;
   }
@@ -146,8 +154,9 @@ FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, 
 
 void ContactSet::validate(const Mesh& mesh) const {
   if (!bone) throw InputError("contact: the contact set has no bone");
-  if (!(penalty_N_per_mm3 > 0.0) || !std::isfinite(penalty_N_per_mm3))
+  if (!(law.penalty_N_per_mm3 > 0.0) || !std::isfinite(law.penalty_N_per_mm3))
     throw InputError("contact: penalty_N_per_mm3 must be positive");
+  if (!(law.onset_mm >= 0.0) || !std::isfinite(law.onset_mm)) throw InputError("contact: onset_mm must be >= 0");
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const BoundaryFace& f = faces[i];
     if (f.element < 0 || f.element >= mesh.n_elements() || f.local_face < 0 || f.local_face > 5 ||

@@ -1,10 +1,14 @@
 #pragma once
 // Frictionless penalty contact of a body's boundary faces with a rigid bone (MODEL.md §5,
 // paper eqs 18–22). At each 3×3 Gauss point of a 9-node face, with reference area dA:
-//   g = max(0, −φ(x)),  traction on the body t = ε g ∇φ(x)  (per reference area),
+//   g = max(0, −φ(x)),  traction on the body t = ε τ(g) ∇φ(x)  (per reference area),
 //   R_a = −∫ t N_a dA           (R = R_int − f_ext, the FE core's convention),
-//   K_ab = ∫ ε (∇φ ∇φᵀ − g H_φ) N_a N_b dA   (Heaviside of g, plus the curvature of φ).
-// R is the exact gradient of the penalty energy ∫ ½ ε g² dA, so K is symmetric.
+//   K_ab = ∫ ε (τ'(g) ∇φ ∇φᵀ − τ(g) H_φ) N_a N_b dA   (active set, plus the curvature of φ).
+// τ(g) = g is MODEL.md §5. With an onset δ > 0 the first δ of penetration follows the cubic
+// τ = g²(2δ − g)/δ² instead, which meets g with value and slope at δ: τ' no longer jumps
+// from 0 to 1 where a Gauss point first touches. Newton stalls on such jumps (measured: the
+// triceps chain step to 148°, docs/contact.md); beyond δ the law is exactly §5's.
+// R is the exact gradient of the penalty energy ∫ ε T(g) dA (T' = τ), so K is symmetric.
 // The face kernel sees face node coordinates and a bone, never global DoFs.
 #include <array>
 #include <vector>
@@ -45,24 +49,36 @@ std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, const std::vecto
 struct FaceContactResult {
   Vec3 force_N = Vec3::Zero();     // ∫ t dA: the bone's force on the body
   double normal_integral_N = 0.0;  // ∫ |t| dA
-  double energy_Nmm = 0.0;         // ∫ ½ ε g² dA, the potential whose gradient is R
+  double energy_Nmm = 0.0;         // ∫ ε T(g) dA (½ ε g² without onset), the potential whose gradient is R
   double max_penetration_mm = 0.0;
   int n_active = 0;                // Gauss points with g > 0
   std::array<Vec3, n_face_points> x_mm;             // current Gauss point positions
   std::array<double, n_face_points> traction_MPa;   // |t| per Gauss point (index p + 3q)
 };
 
+// The penalty law: ε, and the onset δ over which τ blends in (0: τ = g throughout).
+struct ContactPenalty {
+  double penalty_N_per_mm3 = 0.0;  // ε: pressure (MPa) per mm of penetration
+  double onset_mm = 0.0;           // δ
+};
+
+// τ(g), τ'(g) and T(g) = ∫₀^g τ of the penalty law above.
+struct PenaltyResponse {
+  double tau_mm, dtau, energy_mm2;
+};
+PenaltyResponse penalty_response(double gap_mm, double onset_mm);
+
 // X: reference face node coordinates (rows), x: current ones. Fills R, and K when non-null.
-FaceContactResult contact_face(const RigidBone& bone, double penalty_N_per_mm3, const FaceCoordinates& X,
+FaceContactResult contact_face(const RigidBone& bone, const ContactPenalty& law, const FaceCoordinates& X,
                                const FaceCoordinates& x, FaceVector& R, FaceMatrix* K);
 
 // One body's contact with one bone. The bone is not owned and must outlive every user.
 struct ContactSet {
   const RigidBone* bone = nullptr;
-  double penalty_N_per_mm3 = 0.0;  // ε: pressure (MPa) per mm of penetration
+  ContactPenalty law;
   std::vector<BoundaryFace> faces;
-  // Throws elbow::InputError if the bone is missing, ε is not positive or a face does not
-  // belong to the mesh.
+  // Throws elbow::InputError if the bone is missing, ε is not positive, δ is negative or
+  // not finite, or a face does not belong to the mesh.
   void validate(const Mesh& mesh) const;
 };
 

@@ -38,6 +38,7 @@ struct MuscleConfig {
 struct ContactConfig {
   bool enabled;
   double penalty_N_per_mm3;
+  double onset_mm;  // δ of the cubic onset of the penalty traction (fe_core/contact.hpp)
 };
 
 struct SolverConfig {

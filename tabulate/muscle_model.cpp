@@ -38,7 +38,7 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
     const std::vector<fe::GridFace> lateral{fe::GridFace::xi_min, fe::GridFace::xi_max, fe::GridFace::eta_min,
                                             fe::GridFace::eta_max};
     solver_->set_contact(
-        fe::ContactSet{humerus_.get(), config.contact.penalty_N_per_mm3, fe::grid_boundary_faces(mesh_.mesh, lateral)});
+        fe::ContactSet{humerus_.get(), {config.contact.penalty_N_per_mm3, config.contact.onset_mm}, fe::grid_boundary_faces(mesh_.mesh, lateral)});
   }
 }
 

@@ -83,7 +83,7 @@ void BM_AssemblyWithContact(benchmark::State& state) {
   const StaticSolver& solver = body.solver;
   Assembler& assembler = body.assembler;
   const PlaneBone plane(Vec3(0, 8, 0), Vec3(0, -1, 0));
-  ContactSet contact{&plane, 10.0, {}};
+  ContactSet contact{&plane, {10.0, 0.0}, {}};
   for (GridFace g : {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})
     for (const BoundaryFace& f : grid_boundary_faces(solver.mesh(), g)) contact.faces.push_back(f);
   assembler.set_contact(&contact);
@@ -107,7 +107,7 @@ void BM_ContactFaceHumerus(benchmark::State& state) {
   FaceVector R;
   FaceMatrix K;
   for (auto _ : state) {
-    const FaceContactResult r = contact_face(humerus, 10.0, X, X, R, &K);
+    const FaceContactResult r = contact_face(humerus, {10.0, 0.0}, X, X, R, &K);
     benchmark::DoNotOptimize(K.data());
     benchmark::DoNotOptimize(r.n_active);
   }

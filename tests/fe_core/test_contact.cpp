@@ -56,7 +56,8 @@ struct KernelCheck {
 };
 
 // Central differences (h = 1e-6 mm) of the energy and of the residual at a face state.
-KernelCheck check_kernel(const RigidBone& bone, double eps, const FaceCoordinates& X, const FaceCoordinates& x) {
+KernelCheck check_kernel(const RigidBone& bone, const ContactPenalty& eps, const FaceCoordinates& X,
+                         const FaceCoordinates& x) {
   FaceVector R, Rp, Rm;
   FaceMatrix K, Kflat, dummy;
   const FaceContactResult r = contact_face(bone, eps, X, x, R, &K);
@@ -89,7 +90,7 @@ FaceCoordinates partly_penetrating_face(std::mt19937& rng, const RigidBone& bone
   for (int attempt = 0; attempt < 1000; ++attempt) {
     FaceCoordinates x = curved_face(rng, 2.0, z0_mm, 0.3);
     for (int a = 0; a < n_face_nodes; ++a) x.row(a) = (rot * x.row(a).transpose() + shift).transpose();
-    const FaceContactResult r = contact_face(bone, 1.0, x, x, R, nullptr);
+    const FaceContactResult r = contact_face(bone, {1.0, 0.0}, x, x, R, nullptr);
     double closest = 1e9;
     for (const Vec3& p : r.x_mm) closest = std::min(closest, std::abs(bone.evaluate(p).phi));
     if (closest > 1e-3 && r.n_active >= 2 && r.n_active <= 7) return x;
@@ -163,17 +164,47 @@ TEST(Contact, FaceKernelMatchesFiniteDifferences) {
       {"cylinder", cylinder, partly_penetrating_face(rng, cylinder, Vec3::Zero(), Mat3::Identity(), -0.1), true},
       {"plane", plane, partly_penetrating_face(rng, plane, Vec3::Zero(), Mat3::Identity(), -0.2), false},
       {"humerus fillet", humerus, partly_penetrating_face(rng, humerus, Vec3(1.0, 0.0, 11.0), to_posterior, 9.45), true}};
+  // δ = 0: MODEL.md §5's law; δ = 0.3 mm: most active points are inside the cubic onset.
+  for (const double onset_mm : {0.0, 0.3})
   for (const Case& c : cases) {
-    const KernelCheck k = check_kernel(c.bone, eps, X, c.x);
-    std::printf("contact kernel %-15s active points %d: residual rel. error %.2e, tangent %.2e (without curvature "
-                "term %.2e)\n",
-                c.name, k.n_active, k.residual_error, k.tangent_error, k.tangent_error_without_curvature);
+    const KernelCheck k = check_kernel(c.bone, {eps, onset_mm}, X, c.x);
+    std::printf("contact kernel %-15s onset %.1f mm, active points %d: residual rel. error %.2e, tangent %.2e "
+                "(without curvature term %.2e)\n",
+                c.name, onset_mm, k.n_active, k.residual_error, k.tangent_error, k.tangent_error_without_curvature);
     EXPECT_LT(k.residual_error, 1e-6) << c.name;
     EXPECT_LT(k.tangent_error, 1e-6) << c.name;
     if (c.curved) {
       EXPECT_GT(k.tangent_error_without_curvature, 1e-3) << c.name;
     }
   }
+}
+
+TEST(Contact, PenaltyOnsetIsSmoothAndExactPastTheOnset) {
+  const double d = 0.1;
+  // Past δ the law is MODEL.md §5's τ = g (energy shifted by a constant only).
+  for (const double g : {0.1, 0.25, 1.0}) {
+    const PenaltyResponse r = penalty_response(g, d), plain = penalty_response(g, 0.0);
+    EXPECT_DOUBLE_EQ(r.tau_mm, g);
+    EXPECT_DOUBLE_EQ(r.dtau, 1.0);
+    EXPECT_DOUBLE_EQ(plain.tau_mm, g);
+    EXPECT_NEAR(plain.energy_mm2, 0.5 * g * g, 1e-15);
+  }
+  // Value and slope vanish at first touch and meet g and 1 at δ (C¹ on both sides).
+  EXPECT_EQ(penalty_response(0.0, d).tau_mm, 0.0);
+  EXPECT_EQ(penalty_response(0.0, d).dtau, 0.0);
+  const double below = d * (1 - 1e-12), above = d * (1 + 1e-12);
+  EXPECT_NEAR(penalty_response(below, d).tau_mm, penalty_response(above, d).tau_mm, 1e-12);
+  EXPECT_NEAR(penalty_response(below, d).dtau, penalty_response(above, d).dtau, 1e-10);
+  EXPECT_NEAR(penalty_response(below, d).energy_mm2, penalty_response(above, d).energy_mm2, 1e-13);  // τ Δg = 2e-14
+  // τ = dT/dg and τ' = dτ/dg by central differences inside and across the onset.
+  const double h = 1e-7;
+  for (const double g : {0.01, 0.05, 0.0999, 0.1001, 0.3}) {
+    const PenaltyResponse r = penalty_response(g, d), p = penalty_response(g + h, d), m = penalty_response(g - h, d);
+    EXPECT_NEAR(r.tau_mm, (p.energy_mm2 - m.energy_mm2) / (2 * h), 1e-8) << g;
+    EXPECT_NEAR(r.dtau, (p.tau_mm - m.tau_mm) / (2 * h), 1e-6) << g;
+  }
+  // Inside the onset the traction is below the plain law's: τ ≤ g.
+  for (const double g : {0.02, 0.05, 0.08}) EXPECT_LT(penalty_response(g, d).tau_mm, g);
 }
 
 TEST(Contact, NoPenetrationGivesNothing) {
@@ -184,7 +215,7 @@ TEST(Contact, NoPenetrationGivesNothing) {
   FaceMatrix K;
   R.setOnes();
   K.setOnes();
-  const FaceContactResult r = contact_face(plane, 100.0, X, X, R, &K);
+  const FaceContactResult r = contact_face(plane, {100.0, 0.0}, X, X, R, &K);
   EXPECT_EQ(R.norm(), 0.0);
   EXPECT_EQ(K.norm(), 0.0);
   EXPECT_EQ(r.n_active, 0);
@@ -200,7 +231,7 @@ TEST(Contact, FlatFaceOnPlaneIntegratesPressureExactly) {
   FaceCoordinates x = X;
   x.col(2).array() -= 0.1;
   FaceVector R;
-  const FaceContactResult r = contact_face(PlaneBone(Vec3::Zero(), Vec3::UnitZ()), 20.0, X, x, R, nullptr);
+  const FaceContactResult r = contact_face(PlaneBone(Vec3::Zero(), Vec3::UnitZ()), {20.0, 0.0}, X, x, R, nullptr);
   EXPECT_NEAR(r.force_N[2], 20.0 * 0.1 * 6.0, 1e-12);
   EXPECT_NEAR(r.normal_integral_N, 12.0, 1e-12);
   EXPECT_NEAR(r.energy_Nmm, 0.5 * 20.0 * 0.01 * 6.0, 1e-13);
@@ -212,14 +243,15 @@ TEST(Contact, ContactSetIsValidated) {
   const Mesh box = box_mesh(Vec3(1, 1, 1), {1, 1, 1});
   const PlaneBone plane(Vec3::Zero(), Vec3::UnitZ());
   StaticSolver solver(box, {{box.face_nodes(GridFace::zeta_max)}}, MuscleLaw(MuscleParams::biceps(), 0.0));
-  EXPECT_THROW(solver.set_contact({nullptr, 1.0, boundary_faces(box)}), elbow::InputError);
-  EXPECT_THROW(solver.set_contact({&plane, 0.0, boundary_faces(box)}), elbow::InputError);
-  EXPECT_THROW(solver.set_contact({&plane, 1.0, {make_boundary_face(1, 0)}}), elbow::InputError);
+  EXPECT_THROW(solver.set_contact({nullptr, {1.0, 0.0}, boundary_faces(box)}), elbow::InputError);
+  EXPECT_THROW(solver.set_contact({&plane, {0.0, 0.0}, boundary_faces(box)}), elbow::InputError);
+  EXPECT_THROW(solver.set_contact({&plane, {1.0, 0.0}, {make_boundary_face(1, 0)}}), elbow::InputError);
   BoundaryFace bad = make_boundary_face(0, 0);
   std::swap(bad.local_nodes[0], bad.local_nodes[1]);
-  EXPECT_THROW(solver.set_contact({&plane, 1.0, {bad}}), elbow::InputError);
+  EXPECT_THROW(solver.set_contact({&plane, {1.0, 0.0}, {bad}}), elbow::InputError);
+  EXPECT_THROW(solver.set_contact({&plane, {1.0, -0.1}, boundary_faces(box)}), elbow::InputError);
   EXPECT_FALSE(solver.contact_enabled());
-  solver.set_contact({&plane, 1.0, boundary_faces(box)});
+  solver.set_contact({&plane, {1.0, 0.0}, boundary_faces(box)});
   EXPECT_TRUE(solver.contact_enabled());
 }
 
@@ -238,7 +270,7 @@ TEST(Contact, AssembledTangentAndCouplingMatchFiniteDifferences) {
   // Axis along y at x = 4 + 10 − 0.4, z = 2: the x_max side, clamped edge included, is
   // pushed up to 0.4 mm into it.
   const CylinderBone cylinder(Vec3(13.6, 0, 2), Vec3::UnitY(), 10.0);
-  const ContactSet contact{&cylinder, 30.0, boundary_faces(mesh)};
+  const ContactSet contact{&cylinder, {30.0, 0.0}, boundary_faces(mesh)};
   assembler.set_contact(&contact);
   EXPECT_EQ(assembler.n_nonzeros(), nnz_without);
   std::mt19937 rng(8);
@@ -311,7 +343,7 @@ PressResult press_block(const RigidBone& bone, double eps, double depth_mm, bool
   NewtonOptions options;
   options.atol_force_N = 1e-11;
   StaticSolver solver(mesh, {{top}}, law, options);
-  solver.set_contact({&bone, eps, grid_boundary_faces(mesh, GridFace::zeta_min)});
+  solver.set_contact({&bone, {eps, 0.0}, grid_boundary_faces(mesh, GridFace::zeta_min)});
   solver.set_contact_enabled(contact_on);
   const LoadFunction load = [&](double s) {
     return Load{{[s, depth_mm](const Vec3& X) { return Vec3(X - s * depth_mm * Vec3::UnitZ()); }}, law};
@@ -412,7 +444,7 @@ TEST(Contact, StripWrapsTheHumerusTrochlea) {
   options.max_step = 0.25;
   StaticSolver solver(mesh, {{origin}, {insertion}}, law, options);
   solver.set_contact(
-      {&humerus, 10.0,
+      {&humerus, {10.0, 0.0},
        grid_boundary_faces(solver.mesh(), {GridFace::xi_min, GridFace::xi_max, GridFace::eta_min, GridFace::eta_max})});
   ASSERT_LT(solver.contact_totals().n_active_points, 1);  // clear of the bone at the reference
   const double swing = 60.0 * M_PI / 180.0;
