@@ -74,7 +74,7 @@ void register_muscle_commands(CLI::App& app) {
 
   auto la = std::make_shared<MuscleForceOptions>();
   la->model = model::default_model_path();
-  CLI::App* lev = app.add_subcommand("lever-arms", "Lever arms of the model's attachment points (tendon excursion) beside the paper's polynomials");
+  CLI::App* lev = app.add_subcommand("lever-arms", "Lever arms of the model's lines of action (tendon excursion) beside the paper's polynomials");
   lev->add_option("--model", la->model, "model configuration (TOML)")->capture_default_str();
   lev->add_flag("--json", la->json, "print JSON");
   lev->callback([la] {

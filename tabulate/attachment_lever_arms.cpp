@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "fe_core/errors.hpp"
 #include "tabulate/muscle_mesh.hpp"
 
 namespace elbow::model {
@@ -30,16 +31,29 @@ double tendon_excursion_lever_arm_mm(const AttachmentPoints& a, double reference
   return -d.dot(Vec3::UnitX().cross(P)) / d.norm();
 }
 
+MusclePath muscle_path(const MuscleConfig& muscle) {
+  const AttachmentPoints a = attachment_points(muscle.geometry);
+  return {a.origin_mm, a.insertion_mm, muscle.line_of_action.value_or(LineOfAction{})};
+}
+
+double path_lever_arm_mm(const MusclePath& path, const std::string& muscle, double reference_angle_deg,
+                         double theta_deg) {
+  const PathState s = evaluate_path(path, reference_angle_deg, theta_deg);
+  if (!s.valid)
+    throw InputError("[" + muscle + ".line_of_action]: a path point lies inside the wrap cylinder at theta = " +
+                     std::to_string(theta_deg) + " deg");
+  return s.lever_arm_mm;
+}
+
 eq::LeverArmTable model_lever_arms(const ModelConfig& config, const std::vector<double>& theta_deg) {
   eq::LeverArmTable t;
   t.theta_deg = theta_deg;
   t.forearm_length_mm = config.forearm_length_mm;
   t.source = "model-geometry";
-  const AttachmentPoints b = attachment_points(config.biceps.geometry);
-  const AttachmentPoints tr = attachment_points(config.triceps.geometry);
+  const MusclePath b = muscle_path(config.biceps), tr = muscle_path(config.triceps);
   for (double th : theta_deg) {
-    t.biceps_mm.push_back(tendon_excursion_lever_arm_mm(b, config.reference_angle_deg, th));
-    t.triceps_mm.push_back(tendon_excursion_lever_arm_mm(tr, config.reference_angle_deg, th));
+    t.biceps_mm.push_back(path_lever_arm_mm(b, "biceps", config.reference_angle_deg, th));
+    t.triceps_mm.push_back(path_lever_arm_mm(tr, "triceps", config.reference_angle_deg, th));
   }
   return t;
 }

@@ -1,10 +1,14 @@
 #pragma once
 // Lever arms of the model's own geometry by tendon excursion (An et al. 1984, MODEL.md §2):
 // L(θ) = |P(θ) − O| between the centroids of the origin area O and of the insertion area
-// P(θ) = R_x(θ − θ₀) P₀, and l = −dL/dθ (θ in radians), positive for a flexor.
+// P(θ) = R_x(θ − θ₀) P₀, and l = −dL/dθ (θ in radians), positive for a flexor. A muscle with a
+// [<muscle>.line_of_action] replaces the straight line by its wrapping path between the same
+// centroids (tabulate/line_of_action.hpp).
+#include <string>
 #include <vector>
 
 #include "equilibrium/table_file.hpp"
+#include "tabulate/line_of_action.hpp"
 #include "tabulate/model_config.hpp"
 
 namespace elbow::model {
@@ -18,6 +22,14 @@ AttachmentPoints attachment_points(const MuscleGeometry& geometry);
 
 // −dL/dθ in mm at θ (degrees) for insertion points carried by the forearm.
 double tendon_excursion_lever_arm_mm(const AttachmentPoints& a, double reference_angle_deg, double theta_deg);
+
+// The muscle's path: its mesh's attachment centroids and its line of action (if any).
+MusclePath muscle_path(const MuscleConfig& muscle);
+
+// −dL/dθ in mm of the path at θ (degrees); InputError (naming the muscle) if a forearm point
+// enters the wrap cylinder.
+double path_lever_arm_mm(const MusclePath& path, const std::string& muscle, double reference_angle_deg,
+                         double theta_deg);
 
 // Both muscles' lever arms on a θ axis, ready for a table's /lever_arms (source "model-geometry").
 eq::LeverArmTable model_lever_arms(const ModelConfig& config, const std::vector<double>& theta_deg);

@@ -49,6 +49,8 @@ ModelChanges compare_models(const LoadedModel& old_model, const LoadedModel& new
     const auto ia = a.find(name), ib = b.find(name);
     const bool same = ia != a.end() && ib != b.end() && ia->second == ib->second;
     if (same) continue;
+    // The line of action only gives lever arms, which every tabulation recomputes from the new model.
+    if (name.size() > 15 && name.compare(name.size() - 15, 15, ".line_of_action") == 0) continue;
     const int m = owner(name);
     if (m >= 0) {
       c.muscle[std::size_t(m)] = true;

@@ -15,6 +15,7 @@ struct ModelChanges {
   bool shared = false;
   std::string shared_sections;      // e.g. "solver, contact", for the message
   std::array<bool, 2> muscle{};     // per kMuscleNames: [<muscle>.material] or [<muscle>.geometry] changed
+                                    // ([<muscle>.line_of_action] only changes lever arms: not counted)
 };
 
 ModelChanges compare_models(const LoadedModel& old_model, const LoadedModel& new_model);

@@ -99,6 +99,8 @@ class Section {
     return c;
   }
 
+  bool has(const std::string& key) const { return table_.get(key) != nullptr; }
+
   const toml::table& sub(const std::string& key) {
     const auto* t = require(key).as_table();
     if (!t) fail(key, "expected a table");
@@ -187,6 +189,26 @@ MuscleGeometry read_geometry(Section& s) {
   return g;
 }
 
+LineOfAction read_line_of_action(Section& s) {
+  LineOfAction l;
+  if (s.has("humerus_via_mm")) l.humerus_via_mm = s.point("humerus_via_mm");
+  // A cylinder needs both keys: either one alone reads the other, which then reports itself missing.
+  if (s.has("wrap_centre_mm") || s.has("wrap_radius_mm")) {
+    const auto c = s.numbers<2>("wrap_centre_mm", -200.0, 200.0);
+    l.wrap = WrapCylinder{{c[0], c[1]}, s.number("wrap_radius_mm", 0.5, 100.0)};
+  }
+  if (s.has("forearm_via_mm")) l.forearm_via_mm = s.point("forearm_via_mm");
+  s.finish();
+  if (l.wrap) {
+    // A path point inside the cylinder has no tangent to it; the forearm via point is checked
+    // at θ₀ here and at every tabulated θ when the lever arms are computed.
+    const auto inside = [&](const Vec3& p) { return (p.tail<2>() - l.wrap->centre_mm).norm() <= l.wrap->radius_mm; };
+    if (l.humerus_via_mm && inside(*l.humerus_via_mm)) s.fail("humerus_via_mm", "lies inside the wrap cylinder");
+    if (l.forearm_via_mm && inside(*l.forearm_via_mm)) s.fail("forearm_via_mm", "lies inside the wrap cylinder at theta_0");
+  }
+  return l;
+}
+
 MuscleConfig read_muscle(const toml::table& root, const std::string& name, const std::string& source,
                          std::string& canonical) {
   const toml::node* n = root.get(name);
@@ -198,6 +220,10 @@ MuscleConfig read_muscle(const toml::table& root, const std::string& name, const
   m.material = read_material(ms);
   Section gs(s.sub("geometry"), name + ".geometry", source, canonical);
   m.geometry = read_geometry(gs);
+  if (s.has("line_of_action")) {  // optional: without it the lever arm is the straight centroid line
+    Section ls(s.sub("line_of_action"), name + ".line_of_action", source, canonical);
+    m.line_of_action = read_line_of_action(ls);
+  }
   s.finish();
   return m;
 }

@@ -5,6 +5,7 @@
 // completely (unknown, missing, mistyped and out-of-range keys are errors naming the key),
 // and identified by the SHA-256 of its canonical form (the tables carry it).
 #include <array>
+#include <optional>
 #include <string>
 
 #include "fe_core/bone.hpp"
@@ -30,9 +31,26 @@ struct MuscleGeometry {
   std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
 };
 
+// A cylinder fixed to the humerus with its axis parallel to the hinge axis e_x.
+struct WrapCylinder {
+  Eigen::Vector2d centre_mm;  // (y, z) of the axis
+  double radius_mm;
+};
+
+// The muscle's line of action for lever arms (MODEL.md §2), like an OpenSim path with wrap
+// objects: origin centroid → humerus via point → around the wrap cylinder → forearm via point
+// → insertion centroid; every part between the two centroids is optional. Calibrated to the
+// paper's polynomials (docs/calibration.md), it does not enter the FE solves.
+struct LineOfAction {
+  std::optional<Vec3> humerus_via_mm;
+  std::optional<WrapCylinder> wrap;
+  std::optional<Vec3> forearm_via_mm;  // at θ₀, carried by the forearm
+};
+
 struct MuscleConfig {
   fe::MuscleParams material;  // Table 1 and λ_pre (MODEL.md §3–4)
   MuscleGeometry geometry;
+  std::optional<LineOfAction> line_of_action;  // none: straight line between the attachment centroids
 };
 
 struct ContactConfig {
