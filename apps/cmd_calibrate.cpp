@@ -1,5 +1,6 @@
 // `elbow calibrate`: fit the parametric geometry to the paper's force tables (NLopt), or
-// with --check compare the current model with them on a dense grid.
+// with --check compare the current model with them on a dense grid, or with --lever-arms fit
+// the muscles' lines of action to the paper's lever-arm polynomials.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <sstream>
 #include <exception>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,7 @@
 #include "equilibrium/paper_import.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/calibration.hpp"
+#include "tabulate/lever_arm_fit.hpp"
 #include "tabulate/tabulator.hpp"
 
 namespace elbow::app {
@@ -29,6 +32,8 @@ struct CalibrateOptions {
   std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
   std::string table;  // --check against a tabulated table instead of new solves
   bool write = false, check = false, json = false;
+  bool lever_arms = false, cylinder_only = false;
+  int starts = model::LeverArmFitOptions{}.starts;
 };
 
 // One thread per muscle; an exception in any of them is rethrown here after all joined.
@@ -46,6 +51,58 @@ void run_per_muscle(std::size_t n, const std::function<void(std::size_t)>& work)
   for (auto& w : workers) w.join();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+}
+
+// Writes text over the model file through a temporary (never a half-written model).
+void replace_model_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << text;
+  std::filesystem::rename(tmp, path);
+}
+
+// --lever-arms: fits each muscle's line of action; --write puts them into the model file.
+void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loaded) {
+  model::LeverArmFitOptions fo;
+  fo.cylinder_only = opt.cylinder_only;
+  fo.starts = opt.starts;
+  const std::size_t n = opt.muscles.size();
+  std::vector<model::LeverArmFitResult> results(n);
+  run_per_muscle(n, [&](std::size_t i) { results[i] = model::fit_line_of_action(loaded.config, opt.muscles[i], fo); });
+  std::string text = loaded.text;
+  nlohmann::json out = nlohmann::json::object();
+  const auto vec = [](const std::optional<model::Vec3>& p) {
+    return p ? nlohmann::json{p->x(), p->y(), p->z()} : nlohmann::json(nullptr);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& r = results[i];
+    const model::WrapCylinder& w = *r.line.wrap;
+    text = model::write_line_of_action_into(text, opt.muscles[i], r.line);
+    if (opt.json) {
+      out[opt.muscles[i]] = {{"wrap_centre_mm", {w.centre_mm.x(), w.centre_mm.y()}}, {"wrap_radius_mm", w.radius_mm},
+                             {"humerus_via_mm", vec(r.line.humerus_via_mm)}, {"forearm_via_mm", vec(r.line.forearm_via_mm)},
+                             {"max_error_mm", r.max_error_mm}, {"straight_line_max_error_mm", r.straight_max_error_mm},
+                             {"evaluations", r.n_evaluations}, {"best_start", r.best_start}, {"nlopt_status", r.status}};
+      continue;
+    }
+    std::printf("%s: max |l - l_paper| over 10..150 deg: %.3f mm (straight centroid line: %.2f mm); %d evaluations, "
+                "best start %d (%s)\n",
+                opt.muscles[i].c_str(), r.max_error_mm, r.straight_max_error_mm, r.n_evaluations, r.best_start,
+                r.status.c_str());
+    std::printf("  wrap cylinder: centre (y, z) = (%.3f, %.3f) mm, radius %.3f mm\n", w.centre_mm.x(), w.centre_mm.y(),
+                w.radius_mm);
+    if (r.line.humerus_via_mm)
+      std::printf("  humerus via point: (%.3f, %.3f, %.3f) mm\n", r.line.humerus_via_mm->x(), r.line.humerus_via_mm->y(),
+                  r.line.humerus_via_mm->z());
+    if (r.line.forearm_via_mm)
+      std::printf("  forearm via point at theta_0: (%.3f, %.3f, %.3f) mm\n", r.line.forearm_via_mm->x(),
+                  r.line.forearm_via_mm->y(), r.line.forearm_via_mm->z());
+  }
+  model::parse_model_config(text, opt.model);  // the rewritten file must still be a valid model
+  if (opt.write) {
+    replace_model_file(opt.model, text);
+    if (!opt.json) std::printf("wrote the fitted lines of action into %s\n", opt.model.c_str());
+  }
+  if (opt.json) std::printf("%s\n", out.dump(2).c_str());
 }
 
 // Shape checks of issue 3: B decreasing in θ, T peaking between 105° and 125° (at α = 1).
@@ -99,13 +156,22 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
   cmd->add_option("--alpha", opt->check_alpha, "--check: alpha axis (start:stop:step or a list)")->capture_default_str();
   cmd->add_option("--table", opt->table, "--check: compare this force table (e.g. from elbow tabulate) instead of solving");
+  cmd->add_flag("--lever-arms", opt->lever_arms,
+                "fit the lines of action (wrap cylinder, via points) to the paper's lever-arm polynomials instead");
+  cmd->add_flag("--cylinder-only", opt->cylinder_only, "--lever-arms: fit the wrap cylinder without via points");
+  cmd->add_option("--starts", opt->starts, "--lever-arms: NLopt starting points per muscle")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (!opt->table.empty() && !opt->check) throw InputError("--table needs --check");
     for (const auto& m : opt->muscles)
       if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
     if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
+    if ((opt->cylinder_only || opt->starts != model::LeverArmFitOptions{}.starts) && !opt->lever_arms)
+      throw InputError("--cylinder-only and --starts need --lever-arms");
+    if (opt->lever_arms && (opt->check || !opt->table.empty())) throw InputError("--lever-arms cannot be combined with --check");
+    if (opt->starts < 1) throw InputError("--starts must be at least 1");
     const model::LoadedModel loaded = model::load_model_config(opt->model);
+    if (opt->lever_arms) return fit_lever_arms(*opt, loaded);
     const eq::ForceTable paper = eq::import_paper_csv(opt->paper);
     const std::size_t n = opt->muscles.size();
     nlohmann::json out = nlohmann::json::object();
@@ -157,9 +223,7 @@ void register_calibrate_command(CLI::App& app) {
     }
     model::parse_model_config(text, opt->model);  // the rewritten file must still be a valid model
     if (opt->write) {
-      const std::string tmp = opt->model + ".tmp";
-      std::ofstream(tmp) << text;
-      std::filesystem::rename(tmp, opt->model);
+      replace_model_file(opt->model, text);
       if (!opt->json) std::printf("wrote the calibrated values into %s\n", opt->model.c_str());
     }
     if (opt->json) std::printf("%s\n", out.dump(2).c_str());
