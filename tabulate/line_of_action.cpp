@@ -21,11 +21,7 @@ struct PlanarPath {
 double angle_of(const Vec2& v) { return std::atan2(v.y(), v.x()); }
 Vec2 unit_at(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
-// Angle reduced to [0, 2π): the arc swept in the travel direction.
-double positive_angle(double a) {
-  a = std::fmod(a, 2.0 * M_PI);
-  return a < 0.0 ? a + 2.0 * M_PI : a;
-}
+double cross(const Vec2& u, const Vec2& v) { return u.x() * v.y() - u.y() * v.x(); }
 
 // Shortest path from a to b in the y–z plane that stays out of the disc (centre c, radius r);
 // a and b lie outside it.
@@ -43,19 +39,16 @@ PlanarPath planar_path(const Vec2& a, const Vec2& b, const WrapCylinder* w) {
   // Tangent from an external point at distance D touches where the radius makes acos(r/D) with it.
   const double beta_a = std::acos(r / da), beta_b = std::acos(r / db);
   const double tangents = std::sqrt(da * da - r * r) + std::sqrt(db * db - r * r);  // Pythagoras at the tangent points
-  PlanarPath best;
-  best.length = std::numeric_limits<double>::infinity();
-  for (const double sigma : {1.0, -1.0}) {  // counter-clockwise, clockwise round the axis
-    // Leaving a on the σ-side touches at φ_a + σβ_a; reaching b leaves the circle at φ_b − σβ_b.
-    const double phi_a = angle_of(ua) + sigma * beta_a, phi_b = angle_of(ub) - sigma * beta_b;
-    const double arc = positive_angle(sigma * (phi_b - phi_a));
-    const double length = tangents + r * arc;  // tangent + arc + tangent
-    if (length < best.length) {
-      const Vec2 last = b - (c + r * unit_at(phi_b));
-      best = {length, last / last.norm(), true, arc};
-    }
-  }
-  return best;
+  // The centre left of a → b: the path bends left round it (counter-clockwise, σ = +1), the
+  // shorter side. Chosen from the geometry, not as the shorter of two lengths: next to the
+  // tangency the arc is ~0 and a rounding error must not flip it to ~2π on the other side.
+  const double sigma = cross(d, c - a) >= 0.0 ? 1.0 : -1.0;
+  // Leaving a on the σ-side touches at φ_a + σβ_a; reaching b leaves the circle at φ_b − σβ_b.
+  const double phi_a = angle_of(ua) + sigma * beta_a, phi_b = angle_of(ub) - sigma * beta_b;
+  // (a, b, c) turn the same way as σ, so the swept angle is in [0, π): reduced to (−π, π], clamped at 0.
+  const double arc = std::max(0.0, std::remainder(sigma * (phi_b - phi_a), 2.0 * M_PI));
+  const Vec2 last = b - (c + r * unit_at(phi_b));
+  return {tangents + r * arc, last / last.norm(), true, arc};  // tangent + arc + tangent
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 // R_x(θ − θ₀). Only the segment from the last humerus point A (H or O) to the first forearm
 // point B (F or P) changes length, so only it meets the cylinder. Points may have different x:
 // the wrapped segment is then a helix on the cylinder (the y–z path unrolled, x linear in it).
+// The path bends round the side of the axis the straight segment passes on; where that segment
+// runs through the cylinder's axis the side flips and the lever arm jumps (a fitted path keeps
+// clear of that over its θ range).
 #include "tabulate/model_config.hpp"
 
 namespace elbow::model {
