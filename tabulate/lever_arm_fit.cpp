@@ -134,6 +134,24 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
       r.status = m.status;
     }
   }
+  // Polish the best end point: Nelder–Mead moves along the kinks of the max-norm differently
+  // from Sbplx's subspaces, then Sbplx again with small steps, until neither gains 1 µm.
+  for (int round = 0; round < 20; ++round) {
+    const double before = best;
+    for (const eq::MinimizerAlgorithm a : {eq::MinimizerAlgorithm::nelder_mead, eq::MinimizerAlgorithm::sbplx}) {
+      mo.algorithm = a;
+      mo.initial_step.assign(n, 0.0);
+      for (std::size_t j = 0; j < n; ++j) mo.initial_step[j] = 0.02 * (hi[j] - lo[j]);
+      const eq::MinimizerResult m = eq::minimize_bounded(objective, best_x, lo, hi, mo);
+      r.n_evaluations += m.n_evaluations;
+      if (m.f < best) {
+        best = m.f;
+        best_x = m.x;
+        r.status = m.status;
+      }
+    }
+    if (before - best < 1e-3) break;
+  }
   r.line = param.line(best_x);
   path.line = r.line;
   r.max_error_mm = max_lever_arm_error_mm(path, muscle, theta0, theta);
