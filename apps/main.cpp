@@ -1,4 +1,6 @@
 // elbow: command-line entry point. Exit codes: 0 ok, 2 bad input, 3 not converged/untrusted, 1 internal.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -6,6 +8,11 @@
 #include "fe_core/errors.hpp"
 
 int main(int argc, char** argv) {
+  // UMFPACK allocates and frees its numeric factors (tens of MB) at every factorisation.
+  // Above glibc's mmap threshold each one is fresh zeroed pages; kept in the heap they are
+  // reused: a triceps column went from 2.3 s to 0.3 s of system time (14.6 -> 13.3 s wall).
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"elbow: continuum-mechanical elbow simulator (biceps/triceps FE, force tables, equilibrium)"};
   app.require_subcommand(1);
   elbow::app::register_material_command(app);
