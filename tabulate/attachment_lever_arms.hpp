@@ -3,7 +3,8 @@
 // L(θ) = |P(θ) − O| between the centroids of the origin area O and of the insertion area
 // P(θ) = R_x(θ − θ₀) P₀, and l = −dL/dθ (θ in radians), positive for a flexor. A muscle with a
 // [<muscle>.line_of_action] replaces the straight line by its wrapping path between the same
-// centroids (tabulate/line_of_action.hpp).
+// centroids (tabulate/line_of_action.hpp) — a documented deviation from MODEL.md §2's straight
+// line (docs/calibration.md, "Lever arms").
 #include <string>
 #include <vector>
 
@@ -20,7 +21,10 @@ struct AttachmentPoints {
 // Centroids of the origin and insertion node sets of a muscle's mesh.
 AttachmentPoints attachment_points(const MuscleGeometry& geometry);
 
-// −dL/dθ in mm at θ (degrees) for insertion points carried by the forearm.
+// −dL/dθ in mm at θ (degrees) of the straight line, for insertion points carried by the forearm.
+// Not used by the product (model_lever_arms goes through evaluate_path, which covers the
+// straight line too): kept as MODEL.md §2's formula written out on its own, an independent
+// oracle for the tests of the path code.
 double tendon_excursion_lever_arm_mm(const AttachmentPoints& a, double reference_angle_deg, double theta_deg);
 
 // The muscle's path: its mesh's attachment centroids and its line of action (if any).

@@ -10,6 +10,8 @@
 
 #include "equilibrium/sha256.hpp"
 #include "fe_core/errors.hpp"
+#include "tabulate/attachment_lever_arms.hpp"
+#include "tabulate/line_of_action.hpp"
 
 #ifndef ELBOW_DEFAULT_MODEL
 #error "ELBOW_DEFAULT_MODEL must name data/upper_limb.toml"
@@ -199,18 +201,11 @@ LineOfAction read_line_of_action(Section& s) {
   }
   if (s.has("forearm_via_mm")) l.forearm_via_mm = s.point("forearm_via_mm");
   s.finish();
-  if (l.wrap) {
-    // A path point inside the cylinder has no tangent to it; the forearm via point is checked
-    // at θ₀ here and at every tabulated θ when the lever arms are computed.
-    const auto inside = [&](const Vec3& p) { return (p.tail<2>() - l.wrap->centre_mm).norm() <= l.wrap->radius_mm; };
-    if (l.humerus_via_mm && inside(*l.humerus_via_mm)) s.fail("humerus_via_mm", "lies inside the wrap cylinder");
-    if (l.forearm_via_mm && inside(*l.forearm_via_mm)) s.fail("forearm_via_mm", "lies inside the wrap cylinder at theta_0");
-  }
   return l;
 }
 
 MuscleConfig read_muscle(const toml::table& root, const std::string& name, const std::string& source,
-                         std::string& canonical) {
+                         std::string& canonical, double reference_angle_deg) {
   const toml::node* n = root.get(name);
   if (!n || !n->as_table()) throw InputError(source + ": missing table [" + name + "]");
   const toml::table& t = *n->as_table();
@@ -223,6 +218,12 @@ MuscleConfig read_muscle(const toml::table& root, const std::string& name, const
   if (s.has("line_of_action")) {  // optional: without it the lever arm is the straight centroid line
     Section ls(s.sub("line_of_action"), name + ".line_of_action", source, canonical);
     m.line_of_action = read_line_of_action(ls);
+    // The path must be usable at every θ the product accepts, not only where a table happens
+    // to be evaluated: exact over the range (tabulate/line_of_action.hpp, check_path).
+    if (const auto bad = check_path(muscle_path(m), reference_angle_deg, kThetaMinDeg, kThetaMaxDeg)) {
+      if (bad->key.empty()) throw InputError(source + ": [" + name + ".line_of_action] " + bad->reason);
+      ls.fail(bad->key, bad->reason);
+    }
   }
   s.finish();
   return m;
@@ -261,7 +262,7 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
   };
   {
     Section s(table("model"), "model", source, canon);
-    c.reference_angle_deg = s.number("reference_angle_deg", 10.0, 150.0);
+    c.reference_angle_deg = s.number("reference_angle_deg", kThetaMinDeg, kThetaMaxDeg);
     c.forearm_length_mm = s.number("forearm_length_mm", 50.0, 1000.0);
     c.lever_arm_source = s.choice("lever_arm_source", {"model-geometry", "paper-polynomial"}) == "model-geometry"
                              ? LeverArmSource::model_geometry
@@ -309,8 +310,8 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
     c.solver.max_prestretch_step = s.number("max_prestretch_step", 0.01, 1.0);
     s.finish();
   }
-  c.biceps = read_muscle(root, "biceps", source, canon);
-  c.triceps = read_muscle(root, "triceps", source, canon);
+  c.biceps = read_muscle(root, "biceps", source, canon, c.reference_angle_deg);
+  c.triceps = read_muscle(root, "triceps", source, canon, c.reference_angle_deg);
   out.sha256 = eq::sha256_hex(canon);
   return out;
 }

@@ -14,6 +14,10 @@
 
 namespace elbow::model {
 
+// The product's elbow-angle range in degrees (check_state_input, the CLI's θ axes); a line of
+// action is validated over all of it when the model file is parsed.
+inline constexpr double kThetaMinDeg = 10.0, kThetaMaxDeg = 150.0;
+
 using Vec3 = Eigen::Vector3d;
 
 struct MuscleGeometry {
@@ -37,7 +41,8 @@ struct WrapCylinder {
   double radius_mm;
 };
 
-// The muscle's line of action for lever arms (MODEL.md §2), like an OpenSim path with wrap
+// The muscle's line of action for lever arms — a documented deviation from MODEL.md §2, whose L
+// is the straight line between the attachment points (docs/calibration.md) — like an OpenSim path with wrap
 // objects: origin centroid → humerus via point → around the wrap cylinder → forearm via point
 // → insertion centroid; every part between the two centroids is optional. Calibrated to the
 // paper's polynomials (docs/calibration.md), it does not enter the FE solves.

@@ -16,7 +16,7 @@ constexpr double deg = M_PI / 180.0;
 }  // namespace
 
 void check_state_input(double theta_deg, double alpha) {
-  if (!std::isfinite(theta_deg) || theta_deg < 10.0 || theta_deg > 150.0)
+  if (!std::isfinite(theta_deg) || theta_deg < kThetaMinDeg || theta_deg > kThetaMaxDeg)
     throw InputError("theta must be in [10, 150] degrees, got " + std::to_string(theta_deg));
   if (!std::isfinite(alpha) || alpha < 0.0 || alpha > 1.0)
     throw InputError("alpha must be in [0, 1], got " + std::to_string(alpha));
