@@ -29,6 +29,7 @@ struct CalibrateOptions {
   std::string paper = ELBOW_PAPER_TABLES;
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
+  bool max_evaluations_given = false;  // --lever-arms keeps its own default (LeverArmFitOptions) unless given
   std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
   std::string table;  // --check against a tabulated table instead of new solves
   bool write = false, check = false, json = false;
@@ -53,11 +54,27 @@ void run_per_muscle(std::size_t n, const std::function<void(std::size_t)>& work)
     if (e) std::rethrow_exception(e);
 }
 
-// Writes text over the model file through a temporary (never a half-written model).
+// Writes text over the model file through a temporary: the model file is replaced only after
+// the whole text is flushed and closed without error (never a half-written model).
 void replace_model_file(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  std::ofstream(tmp) << text;
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (out) out.write(text.data(), std::streamsize(text.size()));
+    if (out) out.flush();
+    if (out) out.close();
+    if (!out) {
+      std::filesystem::remove(tmp, ec);
+      throw InputError("calibrate: cannot write " + tmp + "; " + path + " left unchanged");
+    }
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw InputError("calibrate: cannot replace " + path + " (" + ec.message() + "); left unchanged");
+  }
 }
 
 // --lever-arms: fits each muscle's line of action; --write puts them into the model file.
@@ -65,6 +82,7 @@ void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loade
   model::LeverArmFitOptions fo;
   fo.cylinder_only = opt.cylinder_only;
   fo.starts = opt.starts;
+  if (opt.max_evaluations_given) fo.max_evaluations = opt.max_evaluations;
   const std::size_t n = opt.muscles.size();
   std::vector<model::LeverArmFitResult> results(n);
   run_per_muscle(n, [&](std::size_t i) { results[i] = model::fit_line_of_action(loaded.config, opt.muscles[i], fo); });
@@ -81,6 +99,8 @@ void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loade
       out[opt.muscles[i]] = {{"wrap_centre_mm", {w.centre_mm.x(), w.centre_mm.y()}}, {"wrap_radius_mm", w.radius_mm},
                              {"humerus_via_mm", vec(r.line.humerus_via_mm)}, {"forearm_via_mm", vec(r.line.forearm_via_mm)},
                              {"max_error_mm", r.max_error_mm}, {"straight_line_max_error_mm", r.straight_max_error_mm},
+                             {"min_clearance_mm", r.min_clearance_mm}, {"clearance_theta_deg", r.clearance_theta_deg},
+                             {"clearance_point", r.clearance_point}, {"feasible", r.feasible},
                              {"evaluations", r.n_evaluations}, {"best_start", r.best_start}, {"nlopt_status", r.status}};
       continue;
     }
@@ -96,9 +116,20 @@ void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loade
     if (r.line.forearm_via_mm)
       std::printf("  forearm via point at theta_0: (%.3f, %.3f, %.3f) mm\n", r.line.forearm_via_mm->x(),
                   r.line.forearm_via_mm->y(), r.line.forearm_via_mm->z());
+    std::printf("  smallest clearance from the cylinder over 10..150 deg: %.4f mm (%s at theta = %.2f deg)%s\n",
+                r.min_clearance_mm, r.clearance_point.c_str(), r.clearance_theta_deg, r.feasible ? "" : "  NOT USABLE");
   }
   model::parse_model_config(text, opt.model);  // the rewritten file must still be a valid model
   if (opt.write) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& r = results[i];
+      if (r.feasible) continue;
+      char why[200];
+      std::snprintf(why, sizeof why, "max error %g mm, clearance %g mm (needs >= %g mm)", r.max_error_mm,
+                    r.min_clearance_mm, fo.min_clearance_mm);
+      throw InputError("calibrate --lever-arms: the " + opt.muscles[i] + " fit found no usable path (" + why +
+                       "); " + opt.model + " left unchanged");
+    }
     replace_model_file(opt.model, text);
     if (!opt.json) std::printf("wrote the fitted lines of action into %s\n", opt.model.c_str());
   }
@@ -150,7 +181,10 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_option("--model", opt->model, "model configuration (TOML)")->capture_default_str();
   cmd->add_option("--paper", opt->paper, "the paper's force tables (CSV)")->capture_default_str();
   cmd->add_option("--muscles", opt->muscles, "muscles to calibrate")->delimiter(',');
-  cmd->add_option("--max-evaluations", opt->max_evaluations, "NLopt objective evaluations per muscle")->capture_default_str();
+  CLI::Option* max_eval = cmd->add_option("--max-evaluations", opt->max_evaluations,
+                                          "NLopt objective evaluations per muscle (--lever-arms: per NLopt run, default " +
+                                              std::to_string(model::LeverArmFitOptions{}.max_evaluations) + ")")
+                              ->capture_default_str();
   cmd->add_flag("--write", opt->write, "write the calibrated values into the model file");
   cmd->add_flag("--check", opt->check, "only compare the current model with the paper on the --theta x --alpha grid");
   cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
@@ -161,7 +195,8 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--cylinder-only", opt->cylinder_only, "--lever-arms: fit the wrap cylinder without via points");
   cmd->add_option("--starts", opt->starts, "--lever-arms: NLopt starting points per muscle")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
-  cmd->callback([opt] {
+  cmd->callback([opt, max_eval] {
+    opt->max_evaluations_given = max_eval->count() > 0;
     if (!opt->table.empty() && !opt->check) throw InputError("--table needs --check");
     for (const auto& m : opt->muscles)
       if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
@@ -170,8 +205,20 @@ void register_calibrate_command(CLI::App& app) {
       throw InputError("--cylinder-only and --starts need --lever-arms");
     if (opt->lever_arms && (opt->check || !opt->table.empty())) throw InputError("--lever-arms cannot be combined with --check");
     if (opt->starts < 1) throw InputError("--starts must be at least 1");
+    if (opt->lever_arms) {
+      // Read without the lines of action being refitted (the fit does not use them): a path the
+      // model checks reject can be refitted; the write-back starts from the file's own text.
+      std::ifstream in(opt->model, std::ios::binary);
+      if (!in) throw InputError(opt->model + ": cannot read model file");
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      std::string stripped = ss.str();
+      for (const auto& m : opt->muscles) stripped = model::remove_line_of_action(stripped, m);
+      model::LoadedModel loaded = model::parse_model_config(stripped, opt->model);
+      loaded.text = ss.str();
+      return fit_lever_arms(*opt, loaded);
+    }
     const model::LoadedModel loaded = model::load_model_config(opt->model);
-    if (opt->lever_arms) return fit_lever_arms(*opt, loaded);
     const eq::ForceTable paper = eq::import_paper_csv(opt->paper);
     const std::size_t n = opt->muscles.size();
     nlohmann::json out = nlohmann::json::object();

@@ -98,11 +98,18 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
     hi.insert(hi.end(), {b.humerus_y_hi, b.humerus_z_hi, b.forearm_along_hi, b.forearm_across_hi, b.forearm_x});
   }
   const std::size_t n = lo.size();
+  // The clearance is a constraint, held by an exact penalty: below the target each mm of missing
+  // clearance costs far more than any mm of lever-arm error could gain, so the optimum keeps it.
+  // The target is 2 µm above the limit so the 0.1 µm rounding of the written values keeps it too.
+  const double clearance_target = options.min_clearance_mm + 2e-3;
   const eq::Objective objective = [&](const std::vector<double>& x) {
     MusclePath trial = path;
     trial.line = param.line(x);
+    if (check_path(trial, theta0, kThetaMinDeg, kThetaMaxDeg)) return kUnusablePathPenalty;
     const double e = max_lever_arm_error_mm(trial, muscle, theta0, theta);
-    return std::isfinite(e) ? e : 1e3;  // a point inside the cylinder: far worse than any real path
+    if (!std::isfinite(e)) return kUnusablePathPenalty;
+    const double clearance = min_cylinder_clearance_mm(trial, theta0, kThetaMinDeg, kThetaMaxDeg);
+    return e + 100.0 * std::max(0.0, clearance_target - clearance);
   };
   eq::MinimizerOptions mo;
   mo.algorithm = eq::MinimizerAlgorithm::sbplx;  // the max-norm has kinks; Sbplx copes, BOBYQA's models do not
@@ -118,6 +125,7 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
     mo.initial_step.assign(n, 0.0);
     for (std::size_t k = 0; k < n; ++k) mo.initial_step[k] = 0.1 * (hi[k] - lo[k]);
     eq::MinimizerResult m = eq::minimize_bounded(objective, x0, lo, hi, mo);
+    r.n_evaluations += m.n_evaluations;
     // A restart from the end point with small steps gets Sbplx out of the kinks it stalled on.
     for (int k = 0; k < 2; ++k) {
       mo.initial_step.assign(n, 0.0);
@@ -126,7 +134,6 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
       r.n_evaluations += again.n_evaluations;
       if (again.f < m.f) m = again;
     }
-    r.n_evaluations += m.n_evaluations;
     if (m.f < best) {
       best = m.f;
       best_x = m.x;
@@ -155,6 +162,10 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
   r.line = param.line(best_x);
   path.line = r.line;
   r.max_error_mm = max_lever_arm_error_mm(path, muscle, theta0, theta);
+  r.min_clearance_mm = min_cylinder_clearance_mm(path, theta0, kThetaMinDeg, kThetaMaxDeg, &r.clearance_theta_deg,
+                                                 &r.clearance_point);
+  r.feasible = !check_path(path, theta0, kThetaMinDeg, kThetaMaxDeg) && std::isfinite(r.max_error_mm) &&
+               r.max_error_mm < kUnusablePathPenalty && r.min_clearance_mm >= options.min_clearance_mm;
   return r;
 }
 
@@ -200,6 +211,13 @@ std::string write_line_of_action_into(const std::string& toml_text, const std::s
   while (!before.empty() && before.back() == '\n') before.pop_back();
   const std::string after = toml_text.substr(end);
   return before + "\n\n" + section + (after.empty() ? "" : "\n") + after;
+}
+
+std::string remove_line_of_action(const std::string& toml_text, const std::string& muscle) {
+  const std::size_t at = toml_text.find("[" + muscle + ".line_of_action]");
+  if (at == std::string::npos) return toml_text;
+  const std::size_t e = toml_text.find("\n[", at);
+  return toml_text.substr(0, at) + (e == std::string::npos ? "" : toml_text.substr(e + 1));
 }
 
 }  // namespace elbow::model

@@ -1,8 +1,9 @@
 #pragma once
 // Calibration of a muscle's line of action (tabulate/line_of_action.hpp) to the paper's lever-arm
 // polynomials (MODEL.md §2, eqs. 25–26): NLopt (Sbplx, several deterministic starts) minimises
-// the largest |l_model − l_paper| over θ = 10…150° in anatomically bounded boxes
-// (docs/calibration.md, "Lever arms"). The path's ends stay the mesh's attachment centroids; the
+// the largest |l_model − l_paper| over θ = 10…150° in anatomically bounded boxes, with every
+// forearm point of the path kept min_clearance_mm off the wrap cylinder over 10…150° (an exact
+// penalty in the objective; docs/calibration.md, "Lever arms"). The path's ends stay the mesh's attachment centroids; the
 // wrap cylinder and, unless cylinder_only, both via points are fitted.
 #include <optional>
 #include <string>
@@ -34,19 +35,28 @@ LeverArmFitBounds bounds_for(const std::string& muscle);
 struct LeverArmFitOptions {
   std::vector<double> theta_deg;  // empty: 10…150 every 1°
   bool cylinder_only = false;     // fit only the cylinder (via points removed)
-  int starts = 128;               // deterministic (Halton) starting points in the box
-  int max_evaluations = 3000;     // NLopt evaluations per start
+  int starts = 1024;              // deterministic (Halton) starting points in the box (128 leave the triceps at 2.5 mm)
+  int max_evaluations = 3000;     // NLopt evaluations per run (three runs per start, then the polish)
+  double min_clearance_mm = 0.5;  // forearm via point and insertion vs the cylinder, θ = 10…150°
   std::optional<LeverArmFitBounds> bounds;  // none: bounds_for(muscle)
 };
 
 struct LeverArmFitResult {
   LineOfAction line;
-  double max_error_mm = 0.0;    // the objective at the best point
+  double max_error_mm = 0.0;    // max |l − l_paper| at the best point (+∞: the path is not usable)
+  double min_clearance_mm = 0.0;      // of the forearm points from the cylinder over 10…150°
+  double clearance_theta_deg = 0.0;   // where it is smallest ...
+  std::string clearance_point;        // ... and for which point ("forearm_via_mm" or "insertion")
+  bool feasible = false;        // usable path (check_path), max error finite and below the penalty, clearance kept
   double straight_max_error_mm = 0.0;  // the straight centroid line, for comparison
   int n_evaluations = 0;
   int best_start = -1;
   std::string status;           // NLopt's status of the best start
 };
+
+// The objective of a path that is not usable (a point in the cylinder, coincident points): far
+// worse than any real path's error.
+inline constexpr double kUnusablePathPenalty = 1e3;
 
 // The paper's lever arm of "biceps" or "triceps" at θ (degrees), mm.
 double paper_lever_arm_mm(const std::string& muscle, double theta_deg);
@@ -61,5 +71,9 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
 // The model file's text with [<muscle>.line_of_action] replaced by (or, if absent, inserted
 // after [<muscle>.geometry] as) a freshly written section holding line.
 std::string write_line_of_action_into(const std::string& toml_text, const std::string& muscle, const LineOfAction& line);
+
+// The model file's text without its [<muscle>.line_of_action] section (if any): the fit reads the
+// model this way, so a path that the model checks reject can still be refitted.
+std::string remove_line_of_action(const std::string& toml_text, const std::string& muscle);
 
 }  // namespace elbow::model
