@@ -1,7 +1,8 @@
-// Lines of action for the lever arms (tabulate/line_of_action.hpp, MODEL.md §2): the straight
-// case is the old formula, a cylinder on the hinge axis gives its radius, the analytic lever arm
-// is −dL/dθ of the path length, the new keys are validated, and the shipped model meets the
-// paper's polynomials within 2 mm.
+// Lines of action for the lever arms (tabulate/line_of_action.hpp; a documented deviation from
+// MODEL.md §2's straight line): the straight case is the old formula, a cylinder on the hinge axis
+// gives its radius with the muscle's sign, the wrapped length is tangent + arc + tangent, the
+// analytic lever arm is −dL/dθ of the path length, the path is checked over 10–150° when the
+// model is parsed, and the shipped model stays close to the paper's polynomials (goal: 2 mm).
 #include <array>
 #include <cmath>
 #include <utility>
@@ -83,10 +84,46 @@ TEST(LineOfAction, CylinderOnTheHingeAxisGivesItsRadiusWhereWrapped) {
         ASSERT_TRUE(s.valid);
         if (!s.wrapped) continue;
         ++wrapped;
-        EXPECT_NEAR(std::abs(s.lever_arm_mm), r, 1e-9) << "r " << r << " theta " << th;
+        // Wrapping keeps the moment's side: +r where the straight line passes anterior of the axis
+        // (flexing), −r where it passes posterior. The biceps path is anterior throughout; the
+        // triceps-like one, its origin almost straight above the axis, is posterior up to ~117°
+        // and passes the axis there (the side flip of line_of_action.hpp).
+        const double straight = tendon_excursion_lever_arm_mm({p.origin_mm, p.insertion_mm}, kTheta0, th);
+        EXPECT_NEAR(s.lever_arm_mm, straight > 0.0 ? r : -r, 1e-9) << "r " << r << " theta " << th;
+        if (p0.insertion_mm.y() > 0.0) EXPECT_NEAR(s.lever_arm_mm, r, 1e-9) << "biceps-like, theta " << th;
+        else if (th <= 110.0) EXPECT_NEAR(s.lever_arm_mm, -r, 1e-9) << "triceps-like, theta " << th;
       }
       EXPECT_GT(wrapped, 20) << "r " << r;
     }
+  }
+}
+
+TEST(LineOfAction, WrappedLengthIsTangentPlusArcPlusTangent) {
+  // Both ends at distance d from a cylinder of radius r on the hinge axis: L = 2√(d² − r²) + r·arc,
+  // arc = (angle between the ends) − 2 acos(r/d); with an x offset the middle is a helix √(s² + Δx²).
+  const double d = 40.0, r = 25.0;
+  for (const double dx : {0.0, 7.0}) {
+    // Origin straight above the axis; insertion 150° round from it at θ₀ (the angle shrinks as θ grows).
+    MusclePath p{Vec3(0.0, 0.0, d), Vec3(dx, d * std::cos(-M_PI / 3), d * std::sin(-M_PI / 3)), {}};
+    p.line.wrap = WrapCylinder{{0.0, 0.0}, r};
+    int wrapped = 0;
+    for (double th = 10.0; th <= 150.0; th += 2.5) {
+      if (th == 30.0) continue;  // the ends are diametrically opposite: either side is shortest
+      const PathState s = evaluate_path(p, kTheta0, th);
+      ASSERT_TRUE(s.valid);
+      const Vec3 P = Eigen::AngleAxisd((th - kTheta0) * M_PI / 180.0, Vec3::UnitX()) * p.insertion_mm;
+      const double between = std::acos(P.tail<2>().dot(p.origin_mm.tail<2>()) / (d * d));  // in [0, π]
+      const double arc = between - 2.0 * std::acos(r / d);
+      if (arc <= 0.0) {
+        EXPECT_FALSE(s.wrapped) << th;
+        continue;
+      }
+      ++wrapped;
+      ASSERT_TRUE(s.wrapped) << th;
+      EXPECT_NEAR(s.wrap_angle_rad, arc, 1e-12) << th;
+      EXPECT_NEAR(s.length_mm, std::hypot(2.0 * std::sqrt(d * d - r * r) + r * arc, dx), 1e-10) << th;
+    }
+    EXPECT_GT(wrapped, 10);
   }
 }
 
@@ -120,7 +157,8 @@ TEST(LineOfAction, AnalyticLeverArmIsMinusTheLengthDerivative) {
         const double l = evaluate_path(p, kTheta0, t).lever_arm_mm;
         EXPECT_NEAR(l, lever_arm_by_difference(p, t), 1e-6 * std::max(1.0, std::abs(l))) << "transition at " << t;
       }
-      // The path is C¹ there: no jump in length or lever arm.
+      // The path is C¹ there: no jump in length or lever arm (lo and hi are ~1e-16° apart).
+      EXPECT_NEAR(evaluate_path(p, kTheta0, lo).length_mm, evaluate_path(p, kTheta0, hi).length_mm, 1e-9);
       EXPECT_NEAR(evaluate_path(p, kTheta0, lo).lever_arm_mm, evaluate_path(p, kTheta0, hi).lever_arm_mm, 1e-6);
       was_wrapped = s.wrapped;
     }
@@ -177,7 +215,14 @@ TEST(LineOfAction, ConfigErrorsNameTheKey) {
   has("humerus_via_mm = [0.0, 1.0, 2.0]\nwrap_centre_mm = [0.0, 0.0]\nwrap_radius_mm = 10.0\n",
       "key 'humerus_via_mm': lies inside the wrap cylinder");
   has("wrap_centre_mm = [30.0, -30.0]\nwrap_radius_mm = 10.0\nforearm_via_mm = [0.0, 32.0, -28.0]\n",
-      "key 'forearm_via_mm': lies inside the wrap cylinder at theta_0");
+      "key 'forearm_via_mm': enters the wrap cylinder (deepest at theta = 56.");
+  // Clear at θ₀ = 60° but swept into the cylinder later: the forearm via at radius 40 mm, angle
+  // −45° at θ₀, passes angle 0 (the cylinder's direction) at θ = 105°.
+  has("wrap_centre_mm = [40.0, 0.0]\nwrap_radius_mm = 5.0\nforearm_via_mm = [0.0, 28.2842712, -28.2842712]\n",
+      "key 'forearm_via_mm': enters the wrap cylinder (deepest at theta = 105.00 deg, theta 10..150 deg)");
+  // Coincident consecutive points: the forearm via meets the humerus via at θ₀ (0/0 lever arm).
+  has("humerus_via_mm = [0.0, 30.0, -30.0]\nforearm_via_mm = [0.0, 30.0, -30.0]\n",
+      "key 'forearm_via_mm': meets the humerus via point (at theta = 60.00 deg");
   EXPECT_NE(error_of(std::regex_replace(with_biceps_line(""), std::regex("\\[biceps\\.line_of_action\\]"),
                                         "[biceps.line_of_actoin]")).find("unknown key 'line_of_actoin'"),
             std::string::npos);
@@ -203,6 +248,67 @@ TEST(LineOfAction, WrittenSectionReadsBackAndReplacesTheOldOne) {
   }
 }
 
+TEST(LineOfAction, CoincidentPathPointsAreRejected) {
+  const LoadedModel base = parse_model_config(with_biceps_line(""), "c.toml");
+  const MusclePath ends = muscle_path(base.config.biceps);
+  const auto text = [](const Vec3& p) {
+    return "[" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) + "]";
+  };
+  // std::to_string keeps 6 decimals: within kCoincidentMm of the centroids.
+  EXPECT_NE(error_of(with_biceps_line("humerus_via_mm = " + text(ends.origin_mm) + "\n"))
+                .find("key 'humerus_via_mm': coincides with the origin centroid"),
+            std::string::npos);
+  EXPECT_NE(error_of(with_biceps_line("forearm_via_mm = " + text(ends.insertion_mm) + "\n"))
+                .find("key 'forearm_via_mm': coincides with the insertion centroid"),
+            std::string::npos);
+  // evaluate_path itself reports the 0/0 instead of a NaN lever arm.
+  MusclePath p = biceps_like();
+  p.line.humerus_via_mm = Vec3(0.0, 30.0, -30.0);
+  p.line.forearm_via_mm = Vec3(0.0, 30.0, -30.0);
+  EXPECT_FALSE(evaluate_path(p, kTheta0, kTheta0).valid);
+}
+
+TEST(LineOfAction, ClearanceOverTheRangeIsExact) {
+  // min_axis_distance_mm against a 0.01° scan, for points and axes in every quadrant.
+  int n = 0;
+  for (const Vec3& q : {Vec3(0.0, 30.0, -20.0), Vec3(3.0, -18.0, -25.0), Vec3(0.0, -5.0, 40.0), Vec3(0.0, 12.0, 0.5)})
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(6.0, -2.0), Eigen::Vector2d(-8.0, 1.0), Eigen::Vector2d(0.0, 0.0),
+                                     Eigen::Vector2d(20.0, 20.0)}) {
+      double at;
+      const double exact = min_axis_distance_mm(q, c, kTheta0, 10.0, 150.0, &at);
+      double scanned = std::numeric_limits<double>::infinity();
+      for (double th = 10.0; th <= 150.0 + 1e-9; th += 0.01) {
+        const Vec3 p = Eigen::AngleAxisd((th - kTheta0) * M_PI / 180.0, Vec3::UnitX()) * q;
+        scanned = std::min(scanned, (p.tail<2>() - c).norm());
+      }
+      EXPECT_LE(exact, scanned + 1e-9);
+      EXPECT_NEAR(exact, scanned, 1e-6 * q.norm());  // the scan's 0.01° step misses at most ρ(1 − cos 0.005°)
+      const Vec3 p = Eigen::AngleAxisd((at - kTheta0) * M_PI / 180.0, Vec3::UnitX()) * q;
+      EXPECT_NEAR((p.tail<2>() - c).norm(), exact, 1e-9);
+      EXPECT_GE(at, 10.0);
+      EXPECT_LE(at, 150.0);
+      ++n;
+    }
+  EXPECT_EQ(n, 16);
+}
+
+TEST(LineOfAction, ShippedModelKeepsHalfAMillimetreOffTheCylinder) {
+  // The fit's constraint: every forearm point of the path (via point, insertion) ≥ 0.5 mm from the
+  // wrap cylinder over 10–150°, exactly and on a 0.25° scan.
+  const LoadedModel m = load_model_config(default_model_path());
+  for (const std::string muscle : {"biceps", "triceps"}) {
+    const MusclePath p = muscle_path(m.config.muscle(muscle));
+    ASSERT_TRUE(p.line.wrap) << muscle;
+    EXPECT_GE(min_cylinder_clearance_mm(p, m.config.reference_angle_deg, 10.0, 150.0), 0.5) << muscle;
+    const WrapCylinder& w = *p.line.wrap;
+    for (double th = 10.0; th <= 150.0; th += 0.25) {
+      const Eigen::AngleAxisd turn((th - m.config.reference_angle_deg) * M_PI / 180.0, Vec3::UnitX());
+      for (const Vec3& q : {*p.line.forearm_via_mm, p.insertion_mm})
+        EXPECT_GE(((turn * q).tail<2>() - w.centre_mm).norm() - w.radius_mm, 0.5) << muscle << " theta " << th;
+    }
+  }
+}
+
 TEST(LineOfAction, ShippedModelMeetsThePapersPolynomialsWithinTwoMillimetres) {
   const LoadedModel m = load_model_config(default_model_path());
   std::vector<double> theta;
@@ -213,7 +319,9 @@ TEST(LineOfAction, ShippedModelMeetsThePapersPolynomialsWithinTwoMillimetres) {
     worst_b = std::max(worst_b, std::abs(mine.biceps_mm[i] - paper_lever_arm_mm("biceps", theta[i])));
     worst_t = std::max(worst_t, std::abs(mine.triceps_mm[i] - paper_lever_arm_mm("triceps", theta[i])));
   }
-  EXPECT_LE(worst_b, 2.0);
+  // The goal (docs/calibration.md) is 2 mm; the shipped fit gives 1.231 mm / 1.853 mm, so the
+  // limits are ~10 % above it (triceps: the goal itself, 8 % above) and catch a drift of the values.
+  EXPECT_LE(worst_b, 1.35);
   EXPECT_LE(worst_t, 2.0);
   RecordProperty("max_error_biceps_mm", std::to_string(worst_b));
   RecordProperty("max_error_triceps_mm", std::to_string(worst_t));
