@@ -10,7 +10,9 @@
 int main(int argc, char** argv) {
   // UMFPACK allocates and frees its numeric factors (tens of MB) at every factorisation.
   // Above glibc's mmap threshold each one is fresh zeroed pages; kept in the heap they are
-  // reused: a triceps column went from 2.3 s to 0.3 s of system time (14.6 -> 13.3 s wall).
+  // reused: system time of a triceps solve fell from 2.1–2.9 s to 0.2 s (wall 12.4–18.7 s to
+  // 10.5–11.2 s). Debian 12's glibc 2.36 accepts both values (mallopt returns 1); where a libc
+  // refuses them nothing changes but the speed, so the return values are not errors.
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"elbow: continuum-mechanical elbow simulator (biceps/triceps FE, force tables, equilibrium)"};

@@ -292,7 +292,9 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
     Section s(table("contact"), "contact", source, canon);
     c.contact.enabled = s.boolean("enabled");
     c.contact.penalty_N_per_mm3 = s.number("penalty_N_per_mm3", 1e-3, 1e6);
-    c.contact.onset_mm = s.number("onset_mm", 0.0, 1.0);
+    // Optional, so that model files (and tables' stored models) from before it still parse;
+    // absent means 0, the paper's law, and leaves the canonical text and hash as they were.
+    c.contact.onset_mm = s.has("onset_mm") ? s.number("onset_mm", 0.0, 1.0) : 0.0;
     s.finish();
   }
   {

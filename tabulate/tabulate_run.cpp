@@ -1,5 +1,7 @@
 #include "tabulate/tabulate_run.hpp"
 
+#include "tabulate/lever_arm_fit.hpp"
+
 #include <algorithm>
 #include <cstring>
 #include <cstdio>
@@ -9,6 +11,7 @@
 
 #include "fe_core/errors.hpp"
 #include "tabulate/checkpoint.hpp"
+#include "tabulate/lever_arm_fit.hpp"
 #include "tabulate/model_changes.hpp"
 #include "tabulate/mpi_ranks.hpp"
 #include "tabulate/progress.hpp"
@@ -55,7 +58,11 @@ std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const Tabula
   eq::ForceTable old = eq::read_table(o.from_path);
   LoadedModel old_model;
   try {
-    old_model = parse_model_config(old.model_config, o.from_path + "@model_config");
+    // Lines of action only give lever arms, which are recomputed from the new model anyway
+    // (compare_models skips them): an old path that today's checks refuse must not block reuse.
+    std::string old_text = old.model_config;
+    for (const char* m : kMuscleNames) old_text = remove_line_of_action(old_text, m);
+    old_model = parse_model_config(old_text, o.from_path + "@model_config");
   } catch (const InputError& e) {
     throw InputError(o.from_path + ": its model_config cannot be compared (" + e.what() +
                      "); tabulate without --only-changed");

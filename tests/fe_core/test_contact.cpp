@@ -171,6 +171,18 @@ TEST(Contact, FaceKernelMatchesFiniteDifferences) {
     std::printf("contact kernel %-15s onset %.1f mm, active points %d: residual rel. error %.2e, tangent %.2e "
                 "(without curvature term %.2e)\n",
                 c.name, onset_mm, k.n_active, k.residual_error, k.tangent_error, k.tangent_error_without_curvature);
+    if (onset_mm > 0.0) {  // the check must see both branches of the onset law
+      FaceVector R;
+      const FaceContactResult r = contact_face(c.bone, {eps, onset_mm}, X, c.x, R, nullptr);
+      int inside = 0, beyond = 0;
+      for (const Vec3& p : r.x_mm) {
+        const double g = -c.bone.evaluate(p).phi;
+        inside += g > 0.0 && g < onset_mm;
+        beyond += g >= onset_mm;
+      }
+      EXPECT_GT(inside, 0) << c.name;
+      EXPECT_GT(beyond, 0) << c.name;
+    }
     EXPECT_LT(k.residual_error, 1e-6) << c.name;
     EXPECT_LT(k.tangent_error, 1e-6) << c.name;
     if (c.curved) {
@@ -198,7 +210,7 @@ TEST(Contact, PenaltyOnsetIsSmoothAndExactPastTheOnset) {
   EXPECT_NEAR(penalty_response(below, d).energy_mm2, penalty_response(above, d).energy_mm2, 1e-13);  // τ Δg = 2e-14
   // τ = dT/dg and τ' = dτ/dg by central differences inside and across the onset.
   const double h = 1e-7;
-  for (const double g : {0.01, 0.05, 0.0999, 0.1001, 0.3}) {
+  for (const double g : {0.01, 0.05, 0.0999, 0.1, 0.1001, 0.3}) {  // 0.1 = δ: the differences straddle it
     const PenaltyResponse r = penalty_response(g, d), p = penalty_response(g + h, d), m = penalty_response(g - h, d);
     EXPECT_NEAR(r.tau_mm, (p.energy_mm2 - m.energy_mm2) / (2 * h), 1e-8) << g;
     EXPECT_NEAR(r.dtau, (p.tau_mm - m.tau_mm) / (2 * h), 1e-6) << g;

@@ -41,7 +41,23 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
     EXPECT_EQ(m->hinge_moment_Nmm.size(), 141 * 11);
     EXPECT_EQ(m->reaction_N.rows(), 141 * 11);
     EXPECT_TRUE(m->fibre_stretch.empty());  // kept small: no fields
+    // Every node was also solved without contact (paper Fig. 10), and every one converged:
+    // the run that proves the grid converges without contact (issue 3).
+    ASSERT_EQ(m->converged_no_contact.size(), 141 * 11);
+    EXPECT_EQ(m->converged_no_contact.cast<int>().sum(), 141 * 11);
   }
+  // With contact, the triceps converges everywhere; the biceps misses only passive slack
+  // nodes (α = 0 between 92° and 113°, docs/calibration.md). More failures mean a regression.
+  EXPECT_EQ(t.triceps.converged.cast<int>().sum(), 141 * 11);
+  int biceps_failed = 0;
+  for (Eigen::Index i = 0; i < t.biceps.converged.rows(); ++i)
+    for (Eigen::Index j = 0; j < t.biceps.converged.cols(); ++j)
+      if (!t.biceps.converged(i, j)) {
+        ++biceps_failed;
+        EXPECT_EQ(j, 0) << "biceps not converged at alpha index " << j << ", theta " << t.theta_deg[i];
+        EXPECT_TRUE(t.theta_deg[i] >= 92.0 && t.theta_deg[i] <= 113.0) << t.theta_deg[i];
+      }
+  EXPECT_LE(biceps_failed, 12);
   EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
 }
 

@@ -90,8 +90,11 @@ TEST(LineOfAction, CylinderOnTheHingeAxisGivesItsRadiusWhereWrapped) {
         // and passes the axis there (the side flip of line_of_action.hpp).
         const double straight = tendon_excursion_lever_arm_mm({p.origin_mm, p.insertion_mm}, kTheta0, th);
         EXPECT_NEAR(s.lever_arm_mm, straight > 0.0 ? r : -r, 1e-9) << "r " << r << " theta " << th;
-        if (p0.insertion_mm.y() > 0.0) EXPECT_NEAR(s.lever_arm_mm, r, 1e-9) << "biceps-like, theta " << th;
-        else if (th <= 110.0) EXPECT_NEAR(s.lever_arm_mm, -r, 1e-9) << "triceps-like, theta " << th;
+        if (p0.insertion_mm.y() > 0.0) {
+          EXPECT_NEAR(s.lever_arm_mm, r, 1e-9) << "biceps-like, theta " << th;
+        } else if (th <= 110.0) {
+          EXPECT_NEAR(s.lever_arm_mm, -r, 1e-9) << "triceps-like, theta " << th;
+        }
       }
       EXPECT_GT(wrapped, 20) << "r " << r;
     }

@@ -70,3 +70,17 @@ TEST(ModelConfig, EveryErrorClassNamesTheKey) {
   EXPECT_NE(error_for("\\[model\\]", "[model").find("test.toml:"), std::string::npos);  // TOML syntax error
   EXPECT_THROW(load_model_config("/nonexistent/upper_limb.toml"), elbow::InputError);
 }
+
+TEST(ModelConfig, ContactOnsetIsOptionalAndChecked) {
+  const LoadedModel shipped = parse_model_config(default_text(), "a.toml");
+  EXPECT_DOUBLE_EQ(shipped.config.contact.onset_mm, 0.1);
+  // Files from before the key (and the models stored in older tables) still parse, with the
+  // paper's plain penalty law; leaving it out is a different model.
+  const std::string without = std::regex_replace(default_text(), std::regex("onset_mm = [0-9.]+[^\n]*\n"), "");
+  ASSERT_NE(without, default_text());
+  const LoadedModel old = parse_model_config(without, "b.toml");
+  EXPECT_EQ(old.config.contact.onset_mm, 0.0);
+  EXPECT_NE(old.sha256, shipped.sha256);
+  EXPECT_NE(error_for("onset_mm = [0-9.]+", "onset_mm = -0.1").find("[contact] key 'onset_mm'"), std::string::npos);
+  EXPECT_NE(error_for("onset_mm = [0-9.]+", "onset_mm = 2.0").find("key 'onset_mm'"), std::string::npos);
+}
