@@ -84,7 +84,13 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
   st.theta_deg = theta_deg;
   st.alpha = alpha;
   bool ok = true;
-  if (prestretch_share_ < 1.0) ok = continue_to(theta_deg_, alpha_, 1.0, st);
+  // After a failed restart the solver holds no equilibrium to continue from: nothing it would
+  // return (not even at the restart's own θ, α) is data.
+  if (!at_equilibrium_) {
+    ok = false;
+    st.failure = "the model's last restart did not converge; restart it at a converged state";
+  }
+  if (ok && prestretch_share_ < 1.0) ok = continue_to(theta_deg_, alpha_, 1.0, st);
   if (ok) ok = continue_to(theta_deg, alpha, 1.0, st);
   st.converged = ok;
   st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -100,6 +106,7 @@ bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg, double 
   theta_deg_ = theta_deg;
   alpha_ = alpha;
   prestretch_share_ = 1.0;
+  at_equilibrium_ = rep.converged;
   return rep.converged;
 }
 

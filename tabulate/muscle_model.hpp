@@ -49,7 +49,8 @@ class MuscleModel {
   // state at θ₀, α = 0 solved by another model of the same muscle, and re-solves there, so
   // that every restart leaves the solver in the same state (including its factorisation)
   // whatever it solved before: the tabulator's columns then do not depend on which thread or
-  // rank ran them. Returns false if U is not converged there.
+  // rank ran them. Returns false if U is not converged there; solve() then reports every
+  // state as not converged until a restart succeeds.
   bool restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha);
   bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg, 0.0); }
 
@@ -72,6 +73,7 @@ class MuscleModel {
   std::unique_ptr<fe::HumerusBone> humerus_;  // outlives solver_, which points at it
   std::unique_ptr<fe::StaticSolver> solver_;
   double theta_deg_, alpha_ = 0.0, prestretch_share_ = 0.0;
+  bool at_equilibrium_ = true;  // false after a failed restart_at: solve() then refuses
 };
 
 // Validates θ ∈ [10°, 150°] and α ∈ [0, 1] (finite); throws elbow::InputError.

@@ -2,6 +2,8 @@
 // and plausible size, and the continuation reaches the requested (θ, α).
 #include <algorithm>
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "fe_core/errors.hpp"
@@ -57,6 +59,27 @@ TEST(MuscleModel, RejectsStatesOutsideTheRange) {
   EXPECT_THROW(m.solve(70.0, 1.5), elbow::InputError);
   EXPECT_THROW(m.solve(std::nan(""), 0.5), elbow::InputError);
   EXPECT_THROW(MuscleModel(config, "deltoid"), elbow::InputError);
+}
+
+// A restart at a state that is not an equilibrium there must not leave the model claiming
+// one: before the fix, solve() at the restart's own (θ, α) had nothing to do and returned
+// converged = true for the unconverged state.
+TEST(MuscleModel, FailedRestartIsNotAConvergedState) {
+  const ModelConfig config = coarse_model();
+  MuscleModel m(config, "biceps");
+  const MuscleState ref = m.solve(config.reference_angle_deg, 0.0);
+  ASSERT_TRUE(ref.converged) << ref.failure;
+  const Eigen::VectorXd U = m.solver().state();
+  // The reference state presented as the state at 100°: its insertion is 40° away.
+  EXPECT_FALSE(m.restart_at(U, 100.0, 0.5));
+  const MuscleState s = m.solve(100.0, 0.5);
+  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.failure.empty());
+  EXPECT_TRUE(std::isnan(s.force_N));
+  // A good restart makes it usable again.
+  ASSERT_TRUE(m.restart_at(U, config.reference_angle_deg, 0.0));
+  const MuscleState again = m.solve(62.0, 0.1);
+  EXPECT_TRUE(again.converged) << again.failure;
 }
 
 // MODEL.md §6/§8: the triceps wraps the distal humerus in flexion; the biceps is clear of
