@@ -4,6 +4,7 @@
 #include <sstream>
 #include <string>
 
+#include "fe_core/errors.hpp"
 #include "tabulate/model_config.hpp"
 
 namespace elbow::model::testing {
@@ -13,6 +14,16 @@ inline std::string default_text() {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The one-line error parsing a model text gives ("" if it parses).
+inline std::string parse_error(const std::string& text) {
+  try {
+    parse_model_config(text, "test.toml");
+  } catch (const elbow::InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace elbow::model::testing

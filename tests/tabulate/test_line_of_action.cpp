@@ -38,23 +38,11 @@ double lever_arm_by_difference(const MusclePath& p, double theta_deg) {
 // The default model text without any [<muscle>.line_of_action] section, plus body as one for the biceps.
 std::string with_biceps_line(const std::string& body) {
   std::string t = elbow::model::testing::default_text();
-  for (const std::string m : {"biceps", "triceps"}) {
-    const std::size_t at = t.find("[" + m + ".line_of_action]");
-    if (at == std::string::npos) continue;
-    const std::size_t end = t.find("\n[", at);
-    t.erase(at, end == std::string::npos ? std::string::npos : end + 1 - at);
-  }
+  for (const char* m : {"biceps", "triceps"}) t = remove_line_of_action(t, m);
   return t + "\n[biceps.line_of_action]\n" + body;
 }
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_model_config(text, "test.toml");
-  } catch (const elbow::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using elbow::model::testing::parse_error;
 
 }  // namespace
 
@@ -203,7 +191,7 @@ TEST(LineOfAction, ConfigKeysAreParsedAndHashed) {
 
 TEST(LineOfAction, ConfigErrorsNameTheKey) {
   const auto has = [](const std::string& body, const std::string& what) {
-    const std::string e = error_of(with_biceps_line(body));
+    const std::string e = parse_error(with_biceps_line(body));
     EXPECT_NE(e.find(what), std::string::npos) << "got '" << e << "' for:\n" << body;
   };
   has("wrap_radius = 10.0\n", "[biceps.line_of_action] unknown key 'wrap_radius'");
@@ -226,7 +214,7 @@ TEST(LineOfAction, ConfigErrorsNameTheKey) {
   // Coincident consecutive points: the forearm via meets the humerus via at θ₀ (0/0 lever arm).
   has("humerus_via_mm = [0.0, 30.0, -30.0]\nforearm_via_mm = [0.0, 30.0, -30.0]\n",
       "key 'forearm_via_mm': meets the humerus via point (at theta = 60.00 deg");
-  EXPECT_NE(error_of(std::regex_replace(with_biceps_line(""), std::regex("\\[biceps\\.line_of_action\\]"),
+  EXPECT_NE(parse_error(std::regex_replace(with_biceps_line(""), std::regex("\\[biceps\\.line_of_action\\]"),
                                         "[biceps.line_of_actoin]")).find("unknown key 'line_of_actoin'"),
             std::string::npos);
 }
@@ -258,10 +246,10 @@ TEST(LineOfAction, CoincidentPathPointsAreRejected) {
     return "[" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) + "]";
   };
   // std::to_string keeps 6 decimals: within kCoincidentMm of the centroids.
-  EXPECT_NE(error_of(with_biceps_line("humerus_via_mm = " + text(ends.origin_mm) + "\n"))
+  EXPECT_NE(parse_error(with_biceps_line("humerus_via_mm = " + text(ends.origin_mm) + "\n"))
                 .find("key 'humerus_via_mm': coincides with the origin centroid"),
             std::string::npos);
-  EXPECT_NE(error_of(with_biceps_line("forearm_via_mm = " + text(ends.insertion_mm) + "\n"))
+  EXPECT_NE(parse_error(with_biceps_line("forearm_via_mm = " + text(ends.insertion_mm) + "\n"))
                 .find("key 'forearm_via_mm': coincides with the insertion centroid"),
             std::string::npos);
   // evaluate_path itself reports the 0/0 instead of a NaN lever arm.

@@ -21,12 +21,7 @@ std::string error_for(const std::string& pattern, const std::string& replacement
   const std::string text = std::regex_replace(default_text(), std::regex(pattern), replacement,
                                               std::regex_constants::format_first_only);
   EXPECT_NE(text, default_text()) << "pattern did not match: " << pattern;
-  try {
-    parse_model_config(text, "test.toml");
-  } catch (const elbow::InputError& e) {
-    return e.what();
-  }
-  return "";
+  return elbow::model::testing::parse_error(text);
 }
 
 }  // namespace
