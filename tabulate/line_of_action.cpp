@@ -26,6 +26,9 @@ Vec2 unit_at(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
 double cross(const Vec2& u, const Vec2& v) { return u.x() * v.y() - u.y() * v.x(); }
 
+// Inside or on the cylinder: no tangent from there, so no wrapped path.
+bool inside(const Vec3& p, const WrapCylinder& w) { return (p.tail<2>() - w.centre_mm).norm() <= w.radius_mm; }
+
 // Shortest path from a to b in the y–z plane that stays out of the disc (centre c, radius r);
 // a and b lie outside it.
 PlanarPath planar_path(const Vec2& a, const Vec2& b, const WrapCylinder* w) {
@@ -65,8 +68,7 @@ PathState evaluate_path(const MusclePath& path, double reference_angle_deg, doub
   PathState s;
   const WrapCylinder* w = line.wrap ? &*line.wrap : nullptr;
   if (w) {
-    const auto inside = [&](const Vec3& p) { return (p.tail<2>() - w->centre_mm).norm() <= w->radius_mm; };
-    if (inside(A) || inside(B)) {
+    if (inside(A, *w) || inside(B, *w)) {
       s.valid = false;
       return s;
     }
@@ -142,9 +144,8 @@ std::optional<PathProblem> check_path(const MusclePath& path, double reference_a
                             std::to_string(int(std::lround(hi_deg))) + " deg)";
   if (line.wrap) {
     const WrapCylinder& w = *line.wrap;
-    const auto inside = [&](const Vec3& p) { return (p.tail<2>() - w.centre_mm).norm() <= w.radius_mm; };
-    if (inside(path.origin_mm)) return PathProblem{"wrap_radius_mm", "the wrap cylinder contains the origin centroid"};
-    if (line.humerus_via_mm && inside(*line.humerus_via_mm))
+    if (inside(path.origin_mm, w)) return PathProblem{"wrap_radius_mm", "the wrap cylinder contains the origin centroid"};
+    if (line.humerus_via_mm && inside(*line.humerus_via_mm, w))
       return PathProblem{"humerus_via_mm", "lies inside the wrap cylinder"};
     double th;
     std::string which;
