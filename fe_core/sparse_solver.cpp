@@ -34,7 +34,7 @@ SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) {
   pin_blas_to_one_thread();
   // No iterative refinement inside UMFPACK: each refinement step is a residual with A plus
   // another pair of triangular solves (two thirds of a solve's time, measured), and every
-  // caller already corrects the answer itself (Newton, or GMRES to 1e-10 around this solve).
+  // caller already corrects the answer itself (Newton, or GMRES around this solve).
   impl_->lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
 }
 SparseLuSolver::~SparseLuSolver() = default;

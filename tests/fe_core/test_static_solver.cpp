@@ -50,7 +50,11 @@ TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
       const double alpha = 0.7;
       Mesh mesh = box_mesh(size, {1, 1, 2});
       const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
-      StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+      // Exact linear solves (a fresh LU each iteration): the check is of the discretisation,
+      // to round-off, not of the inexact Krylov steps (StaticSolver.InexactKrylovSteps…).
+      NewtonOptions exact;
+      exact.reuse_factorization = false;
+      StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0), exact);
       const PathReport rep = solver.solve_path(roller_stretch_load(params, lambda, alpha), 0.0, 1.0);
       ASSERT_TRUE(rep.converged) << rep.failure;
       const double area_current = size[0] * size[1] / lambda;
@@ -133,13 +137,13 @@ struct ShearResult {
   PathReport report;
 };
 
-ShearResult solve_sheared_block(int refinement) {
+ShearResult solve_sheared_block(int refinement, const NewtonOptions& options = {}) {
   Mesh mesh = box_mesh(Vec3(10, 10, 20), {refinement, refinement, 2 * refinement});
   set_uniform_fibres(mesh, Vec3(std::sin(M_PI / 6), 0, std::cos(M_PI / 6)));
   const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
   const int corner = mesh.node(2 * refinement, 2 * refinement, 4 * refinement);
   const MuscleParams params = MuscleParams::biceps();
-  StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0));
+  StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0), options);
   ShearResult r;
   r.report = solver.solve_path(roller_stretch_load(params, 1.25, 0.5), 0.0, 1.0);
   r.top_reaction_N = solver.reaction_N(top);
@@ -147,10 +151,18 @@ ShearResult solve_sheared_block(int refinement) {
   return r;
 }
 
+NewtonOptions exact_linear_solves() {
+  NewtonOptions o;
+  o.reuse_factorization = false;  // a fresh LU each iteration: the tangent alone sets the order
+  return o;
+}
+
 }  // namespace
 
+// The consistent tangent, seen through Newton's order of convergence (with exact linear
+// solves; the default inexact Krylov steps turn the last step linear, see the next test).
 TEST(StaticSolver, NewtonConvergesQuadratically) {
-  const ShearResult r = solve_sheared_block(2);
+  const ShearResult r = solve_sheared_block(2, exact_linear_solves());
   ASSERT_TRUE(r.report.converged) << r.report.failure;
   const std::vector<double>& h = r.report.last.residual_history;
   // Observed order q_k = log(r_{k+1}/r_k) / log(r_k/r_{k−1}) in the terminal phase (r_k below
@@ -166,6 +178,21 @@ TEST(StaticSolver, NewtonConvergesQuadratically) {
   EXPECT_GE(n_pairs, 2) << "residuals: " << ::testing::PrintToString(h);
   // And the final residual is far below the first.
   EXPECT_LT(h.back(), 1e-9 * h.front());
+}
+
+// The default Newton stops GMRES (around old LU factors) at 1e-4 of the residual: it must
+// reach the same state as exact linear solves, within the residual tolerance, in at most
+// one Newton iteration more per load step, and with no more factorisations.
+TEST(StaticSolver, InexactKrylovStepsCostNoAccuracy) {
+  const ShearResult exact = solve_sheared_block(2, exact_linear_solves());
+  const ShearResult inexact = solve_sheared_block(2);
+  ASSERT_TRUE(exact.report.converged && inexact.report.converged);
+  EXPECT_EQ(NewtonOptions{}.krylov_rel_tol, 1e-4);
+  EXPECT_EQ(inexact.report.n_steps, exact.report.n_steps);
+  EXPECT_LE(inexact.report.newton_iterations, exact.report.newton_iterations + inexact.report.n_steps);
+  EXPECT_LT(inexact.report.n_factorizations, exact.report.n_factorizations);  // GMRES did replace some
+  EXPECT_LT((inexact.top_reaction_N - exact.top_reaction_N).norm(), 1e-6);  // N; the residual tolerance is 1e-7 N + …
+  EXPECT_LT((inexact.corner_position_mm - exact.corner_position_mm).norm(), 1e-6);  // mm, tol_update_mm
 }
 
 TEST(StaticSolver, NonHomogeneousShearConvergesUnderMeshRefinement) {
