@@ -58,9 +58,11 @@ struct NewtonOptions {
   int krylov_max_iterations = 20;  // each step (LU solve + product) costs ~0.04 of a factorisation
   // Inexact Newton (Dembo, Eisenstat & Steihaug 1982): a step whose linear residual is 1e-4 of
   // ‖R‖ leaves 1e-4 ‖R‖ + O(‖R‖²) behind, so only once ‖R‖ is already tiny does Newton turn
-  // linear (rate 1e-4) instead of quadratic; the muscle grid needs the same Newton iterations
-  // as with 1e-10 and 22–32 % less CPU (docs/tabulate.md, session 4). The residual criteria
-  // above are checked on the true residual, so the answer's accuracy does not depend on this.
+  // linear (rate 1e-4) instead of quadratic. Warm grid points need the same Newton iterations
+  // as with 1e-10 and 22–32 % less CPU; a cold solve from the reference needs more iterations
+  // (triceps 150°, α 1: 91 → 119) and still less time (docs/tabulate.md, session 4). The
+  // criteria above are checked on the true residual, so the answer's accuracy does not
+  // depend on this.
   double krylov_rel_tol = 1e-4;
 };
 

@@ -182,7 +182,7 @@ TEST(StaticSolver, NewtonConvergesQuadratically) {
 
 // The default Newton stops GMRES (around old LU factors) at 1e-4 of the residual: it must
 // reach the same state as exact linear solves, within the residual tolerance, in at most
-// one Newton iteration more per load step, and with no more factorisations.
+// one Newton iteration more per load step, and with fewer factorisations.
 TEST(StaticSolver, InexactKrylovStepsCostNoAccuracy) {
   const ShearResult exact = solve_sheared_block(2, exact_linear_solves());
   const ShearResult inexact = solve_sheared_block(2);
