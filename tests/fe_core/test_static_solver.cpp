@@ -39,6 +39,14 @@ double max_abs_J_error(const StaticSolver& solver) {
   return err;
 }
 
+// Direct solves, a fresh LU each iteration: what a test of the discretisation or of the
+// tangent sees is then not blurred by the default inexact Krylov steps.
+NewtonOptions exact_linear_solves() {
+  NewtonOptions o;
+  o.reuse_factorization = false;
+  return o;
+}
+
 }  // namespace
 
 // A pure-muscle block stretched along its fibres with symmetry conditions on three faces:
@@ -50,11 +58,8 @@ TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
       const double alpha = 0.7;
       Mesh mesh = box_mesh(size, {1, 1, 2});
       const std::vector<int> top = mesh.face_nodes(GridFace::zeta_max);
-      // Exact linear solves (a fresh LU each iteration): the check is of the discretisation,
-      // to round-off, not of the inexact Krylov steps (StaticSolver.InexactKrylovSteps…).
-      NewtonOptions exact;
-      exact.reuse_factorization = false;
-      StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0), exact);
+      // The check is of the discretisation, to round-off (StaticSolver.InexactKrylovSteps…).
+      StaticSolver solver(mesh, roller_supports(mesh), MuscleLaw(params, 0.0), exact_linear_solves());
       const PathReport rep = solver.solve_path(roller_stretch_load(params, lambda, alpha), 0.0, 1.0);
       ASSERT_TRUE(rep.converged) << rep.failure;
       const double area_current = size[0] * size[1] / lambda;
@@ -149,12 +154,6 @@ ShearResult solve_sheared_block(int refinement, const NewtonOptions& options = {
   r.top_reaction_N = solver.reaction_N(top);
   r.corner_position_mm = solver.node_position(corner);
   return r;
-}
-
-NewtonOptions exact_linear_solves() {
-  NewtonOptions o;
-  o.reuse_factorization = false;  // a fresh LU each iteration: the tangent alone sets the order
-  return o;
 }
 
 }  // namespace
