@@ -1,7 +1,5 @@
 #include "tabulate/tabulate_run.hpp"
 
-#include "tabulate/lever_arm_fit.hpp"
-
 #include <algorithm>
 #include <cstring>
 #include <cstdio>
