@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <exception>
 #include <functional>
 #include <optional>
@@ -208,14 +207,11 @@ void register_calibrate_command(CLI::App& app) {
     if (opt->lever_arms) {
       // Read without the lines of action being refitted (the fit does not use them): a path the
       // model checks reject can be refitted; the write-back starts from the file's own text.
-      std::ifstream in(opt->model, std::ios::binary);
-      if (!in) throw InputError(opt->model + ": cannot read model file");
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      std::string stripped = ss.str();
+      const std::string text = model::read_model_file(opt->model);
+      std::string stripped = text;
       for (const auto& m : opt->muscles) stripped = model::remove_line_of_action(stripped, m);
       model::LoadedModel loaded = model::parse_model_config(stripped, opt->model);
-      loaded.text = ss.str();
+      loaded.text = text;
       return fit_lever_arms(*opt, loaded);
     }
     const model::LoadedModel loaded = model::load_model_config(opt->model);

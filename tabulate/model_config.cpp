@@ -318,13 +318,15 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
   return out;
 }
 
-LoadedModel load_model_config(const std::string& path) {
+std::string read_model_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read model file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_model_config(ss.str(), path);
+  return ss.str();
 }
+
+LoadedModel load_model_config(const std::string& path) { return parse_model_config(read_model_file(path), path); }
 
 const std::string& default_model_path() {
   static const std::string path = ELBOW_DEFAULT_MODEL;

@@ -95,6 +95,8 @@ struct LoadedModel {
 // Parses TOML text; source names the file in error messages. Throws elbow::InputError.
 LoadedModel parse_model_config(const std::string& text, const std::string& source);
 LoadedModel load_model_config(const std::string& path);
+// The model file's text as it is on disk; throws InputError if it cannot be read.
+std::string read_model_file(const std::string& path);
 // The configuration shipped in data/upper_limb.toml, embedded at build time.
 const std::string& default_model_path();
 
