@@ -7,6 +7,8 @@ namespace elbow::fe {
 namespace {
 
 using Mat6x81 = Eigen::Matrix<double, 6, n_element_u_dofs>;
+// B of every Gauss point stacked (row block 6g..6g+5), so that K_uu is one product.
+using StackedB = Eigen::Matrix<double, 6 * n_gauss_points, n_element_u_dofs>;
 
 // δE_v = B δu with δE = sym(Fᵀ ∇₀δu) and engineering shears (Bonet & Wood, ch. 7).
 inline void strain_displacement(const Mat3& F, const Mat27x3& G, Mat6x81& B) {
@@ -46,6 +48,13 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
   R.setZero();
   if (K) K->setZero();
   Mat6x81 B;
+  // Σ_g B_gᵀ (dV D_g B_g) as one 81×162×81 product instead of 27 products with an inner
+  // dimension of 6: the same sum, but one pass over K_uu instead of 27 (measured in bench_fe).
+  StackedB Bs, DBs;
+  if (K) {
+    Bs.setZero();
+    DBs.setZero();
+  }
   for (int g = 0; g < n_gauss_points; ++g) {
     const Mat3 J0 = X.transpose() * rule.dN_dxi[g];  // ∂X/∂ξ
     const double dV = J0.determinant() * rule.weight[g];
@@ -73,9 +82,8 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
 
     if (!K) continue;
     const Mat6 D = m.D + pressure_tangent(Ci, p_g * J);
-    const Mat6x81 DB = (dV * D) * B;
-    // K_uu is symmetric (hyperelastic): accumulate its upper triangle only, mirrored below.
-    K->topLeftCorner<n_element_u_dofs, n_element_u_dofs>().triangularView<Eigen::Upper>() += B.transpose() * DB;
+    Bs.middleRows<6>(6 * g) = B;
+    DBs.middleRows<6>(6 * g).noalias() = (dV * D) * B;
     // Geometric stiffness: (∇₀N_a · S ∇₀N_b) δ_ik.
     const Mat27x3 GS = dV * (G * S);
     for (int b = 0; b < n_hex27_nodes; ++b)
@@ -88,9 +96,11 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
     K->topRightCorner<n_element_u_dofs, n_hex8_nodes>() += Kup;
     K->bottomLeftCorner<n_hex8_nodes, n_element_u_dofs>() += Kup.transpose();
   }
-  if (K)
-    for (int j = 0; j < n_element_u_dofs; ++j)
-      for (int i = j + 1; i < n_element_u_dofs; ++i) (*K)(i, j) = (*K)(j, i);
+  if (!K) return kin;
+  // K_uu is symmetric (hyperelastic): accumulate its upper triangle only, mirrored below.
+  K->topLeftCorner<n_element_u_dofs, n_element_u_dofs>().triangularView<Eigen::Upper>() += Bs.transpose() * DBs;
+  for (int j = 0; j < n_element_u_dofs; ++j)
+    for (int i = j + 1; i < n_element_u_dofs; ++i) (*K)(i, j) = (*K)(j, i);
   return kin;
 }
 
