@@ -10,6 +10,23 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra)
 
+# The element kernels are fixed-size Eigen products: built for the machine's own vector
+# units (AVX2/AVX-512 with FMA instead of SSE2) a tangent assembly takes 30 % less time
+# (bench_fe BM_Assembly, docs/tabulate.md). Turn it off for a binary that must run elsewhere.
+option(ELBOW_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(ELBOW_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native ELBOW_HAVE_MARCH_NATIVE)
+  if(ELBOW_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+    # GCC 12 warns about its own avx512fintrin.h on Eigen's packet code (GCC bug 105593,
+    # fixed in 13): hundreds of false -Wmaybe-uninitialized lines would drown real warnings.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      add_compile_options(-Wno-maybe-uninitialized)
+    endif()
+  endif()
+endif()
+
 option(ELBOW_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ELBOW_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
