@@ -193,6 +193,30 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   for (Walker* w : walkers)
     if (!w->start()) throw NotConverged(name + ": cached reference state did not converge");
   const int n_elements = contact_->model.mesh().mesh.n_elements();
+  const auto store = [&](PointResult& p, std::size_t w, const MuscleState& s) {
+    if (w == 0) {
+      PointResult q = point_from(s, out.fields);
+      q.converged_no_contact = p.converged_no_contact;
+      q.force_no_contact_N = p.force_no_contact_N;
+      q.fibre_stretch_no_contact = std::move(p.fibre_stretch_no_contact);
+      q.newton_iterations += p.newton_iterations;  // a retry reports the node's whole effort
+      p = std::move(q);
+    } else {
+      p.converged_no_contact = s.converged ? 1 : 0;
+      p.force_no_contact_N = s.converged ? s.force_N : kNaN;
+      if (out.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
+    }
+  };
+  // From the segment's first column with a failed node on, columns are held back until the
+  // segment ends, with their converged states, so that a failed node can be retried from the
+  // next node outward at the same α (below). Columns before that are final when solved.
+  struct Held {
+    std::size_t k;
+    bool emit;
+    ColumnResult column;
+    std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
+  };
+  std::vector<Held> held;
   for (std::size_t k = 0; k < last; ++k) {
     const double theta = theta_axis.at(std::size_t(theta_indices[k]));
     std::vector<MuscleState> at_chain(walkers.size());
@@ -202,8 +226,9 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
                            " deg did not re-converge");
       walkers[w]->step(theta, alpha.back(), at_chain[w]);
     }
-    if (!wanted[k]) continue;
-    ColumnResult c;
+    if (!wanted[k] && held.empty()) continue;
+    Held h{k, wanted[k], {}, std::vector<std::vector<Eigen::VectorXd>>(walkers.size(), std::vector<Eigen::VectorXd>(alpha.size()))};
+    ColumnResult& c = h.column;
     c.muscle = muscle_;
     c.theta_index = theta_indices[k];
     c.fields = out.fields;
@@ -211,22 +236,52 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
     c.no_contact_fields = out.no_contact_fields;
     c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
     c.points.resize(alpha.size());
+    bool failed = false;
     for (std::size_t w = 0; w < walkers.size(); ++w)
       for (std::size_t j = alpha.size(); j-- > 0;) {
         // Without a converged chain state at this θ there is nothing to descend from.
         const bool top = j + 1 == alpha.size();
-        const MuscleState s = !at_chain[w].converged || top ? at_chain[w] : walkers[w]->model.solve(theta, alpha[j]);
-        PointResult& p = c.points[j];
-        if (w == 0) {
-          p = point_from(s, out.fields);
-        } else {
-          p.converged_no_contact = s.converged ? 1 : 0;
-          p.force_no_contact_N = s.converged ? s.force_N : kNaN;
-          if (out.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
-        }
+        MuscleState s;
+        if (!at_chain[w].converged || top)
+          s = at_chain[w];
+        else if (fail_descent_ && fail_descent_(theta_indices[k], j))
+          s.fibre_stretch.assign(std::size_t(n_elements) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
+        else
+          s = walkers[w]->model.solve(theta, alpha[j]);
+        store(c.points[j], w, s);
+        if (s.converged) h.state[w][j] = walkers[w]->model.solver().state();
+        failed = failed || !s.converged;
       }
-    emit(std::move(c));
+    if (held.empty() && !failed) {
+      emit(std::move(c));
+      continue;
+    }
+    held.push_back(std::move(h));
   }
+  // Retry every failed held node from the converged node next to it, one θ step outward at
+  // the same α, walking back toward θ₀ so that a run of failures is retried node by node from
+  // its outer end. Where the α descent runs into a fold of a slack, buckled muscle (the
+  // passive biceps in flexion), this approach in θ often stays on a regular branch
+  // (docs/tabulate.md). Held columns are consecutive, and wanted nodes always form the end of a
+  // segment (a resumed segment misses exactly its unemitted suffix), so a resumed segment
+  // retries exactly as an uninterrupted one.
+  for (std::size_t i = held.size(); i-- > 1;) {
+    Held& outer = held[i];
+    Held& inner = held[i - 1];
+    const double theta_outer = theta_axis.at(std::size_t(theta_indices[outer.k]));
+    const double theta = theta_axis.at(std::size_t(theta_indices[inner.k]));
+    for (std::size_t w = 0; w < walkers.size(); ++w)
+      for (std::size_t j = alpha.size(); j-- > 0;) {
+        if (inner.state[w][j].size() > 0 || outer.state[w][j].size() == 0) continue;
+        if (!walkers[w]->model.restart_at(outer.state[w][j], theta_outer, alpha[j])) continue;
+        const MuscleState s = walkers[w]->model.solve(theta, alpha[j]);
+        if (!s.converged) continue;
+        store(inner.column.points[j], w, s);
+        inner.state[w][j] = walkers[w]->model.solver().state();
+      }
+  }
+  for (Held& h : held)
+    if (h.emit) emit(std::move(h.column));
 }
 
 ColumnResult ColumnSolver::solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields) {

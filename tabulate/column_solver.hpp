@@ -82,9 +82,18 @@ class ColumnSolver {
   // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
   // non-converged column and the walk goes on from the last converged chain state; a point
   // that fails inside a column leaves the next lower α to start from the last converged one.
+  // From the first column with a failed node on, columns are emitted at the end of the
+  // segment, after each failed node was retried from node k + 1 at the same α (in descending
+  // k); a node that fails again is emitted as not converged. The numbers do not depend on
+  // resuming because a resumed segment wants exactly its unemitted columns, a suffix.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
                      const Emit& emit);
+  // Testing only: the α descent reports the nodes the plan names (θ index, α index; never the
+  // chain node at the highest α) as failed without solving them, as a fold would, so that the
+  // retries can be checked on a coarse model whose nodes all converge.
+  using FailurePlan = std::function<bool(int theta_index, std::size_t alpha_index)>;
+  void fail_descents_for_testing(FailurePlan plan) { fail_descent_ = std::move(plan); }
   // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
@@ -101,6 +110,7 @@ class ColumnSolver {
   };
   int muscle_;
   std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
+  FailurePlan fail_descent_;
 };
 
 }  // namespace elbow::model

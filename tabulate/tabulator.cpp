@@ -106,10 +106,12 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 3: columns come from segment chains (job_segments) at the highest α, each column
-  // descending; version 2 chained at α = 0 and gives other numbers.
-  h << "elbow tabulate checkpoint 3\n"
-    << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending\n"
+  // Version 4: columns come from segment chains (job_segments) at the highest α, each column
+  // descending, and a failed node is retried from the next node outward at its α; version 3
+  // had no retries, version 2 chained at α = 0, and both give other numbers.
+  h << "elbow tabulate checkpoint 4\n"
+    << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
+    << "failed nodes retried from the outer neighbour\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"

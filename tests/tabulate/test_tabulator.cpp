@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
@@ -345,4 +346,63 @@ TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
   EXPECT_EQ(t.biceps.converged(0, 1), 0);
   EXPECT_TRUE(std::isnan(t.biceps.force_N(0, 1)));
   EXPECT_EQ(t.triceps.converged.sum(), 0);  // not computed
+}
+
+// A node whose α descent fails is retried from the next node outward (θ + 1 step, same α) at
+// the end of its segment: on a model where every node converges, a forced failure must give
+// back the same equilibrium; a failure in the segment's outermost column has no neighbour and
+// stays not converged; and a segment resumed after its first column repeats the run exactly.
+TEST_F(Tabulator, FailedNodeIsRetriedFromItsOuterNeighbourAndResumesTheSame) {
+  const LoadedModel model = load_model_config(model_);
+  const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
+  const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0}, alpha{0.0, 0.1, 0.2};
+  const std::vector<int> indices{0, 1, 2, 3};
+  const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted) {
+    ColumnSolver solver(model.config, 1, reference);
+    if (!failing.empty())
+      solver.fail_descents_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
+    std::vector<ColumnResult> out;
+    ColumnOutputs o;
+    o.fields = true;
+    solver.solve_segment(indices, theta_axis, wanted, alpha, o, [&](ColumnResult c) { out.push_back(std::move(c)); });
+    return out;
+  };
+  const std::vector<bool> all(4, true);
+  const std::vector<ColumnResult> plain = run({}, all);
+  ASSERT_EQ(plain.size(), 4u);
+  for (const ColumnResult& c : plain)
+    for (const PointResult& p : c.points) ASSERT_EQ(p.converged, 1);
+
+  // (1, 0) ← (2, 0) ← (3, 0) and (2, 1) ← (3, 1): a run of failures, retried from its outer end.
+  const std::set<std::pair<int, std::size_t>> inner{{1, 0}, {2, 0}, {2, 1}};
+  const std::vector<ColumnResult> retried = run(inner, all);
+  ASSERT_EQ(retried.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(retried[k].theta_index, int(k));  // every column once, in order
+    for (std::size_t j = 0; j < alpha.size(); ++j) {
+      const PointResult &p = retried[k].points[j], &q = plain[k].points[j];
+      ASSERT_EQ(p.converged, 1) << "theta index " << k << ", alpha index " << j;
+      EXPECT_NEAR(p.force_N, q.force_N, 1e-6 * q.force_N);
+      EXPECT_NEAR(p.fibre_stretch.at(5), q.fibre_stretch.at(5), 1e-6);
+    }
+  }
+  // Columns without a forced failure are solved exactly as before, bit for bit.
+  EXPECT_EQ(encode_column(retried[0]), encode_column(plain[0]));
+  EXPECT_EQ(encode_column(retried[3]), encode_column(plain[3]));
+  EXPECT_GT(retried[1].points[0].newton_iterations, 0);
+
+  // The outermost column has nothing outward to start from.
+  const std::vector<ColumnResult> outer = run({{1, 0}, {3, 0}}, all);
+  ASSERT_EQ(outer.size(), 4u);
+  EXPECT_EQ(outer[3].points[0].converged, 0);
+  EXPECT_TRUE(std::isnan(outer[3].points[0].force_N));
+  EXPECT_TRUE(std::isnan(outer[3].points[0].fibre_stretch.at(0)));
+  EXPECT_EQ(outer[1].points[0].converged, 1);
+  EXPECT_NEAR(outer[1].points[0].force_N, plain[1].points[0].force_N, 1e-6 * plain[1].points[0].force_N);
+
+  // Column 0 was final when solved (no failure before it); a run killed after it resumes with
+  // the rest of the segment wanted and emits the same bytes.
+  const std::vector<ColumnResult> resumed = run(inner, {false, true, true, true});
+  ASSERT_EQ(resumed.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(encode_column(resumed[k]), encode_column(retried[k + 1]));
 }
