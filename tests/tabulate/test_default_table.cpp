@@ -48,8 +48,9 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
   }
   // With contact, the triceps converges everywhere; the biceps misses only passive slack
   // nodes (α = 0 between 92° and 113°, docs/calibration.md). More failures mean a regression.
-  // 13 since session 4: the inexact Krylov steps lost 103° (before: 9.9 N after 100 Newton
-  // iterations); every node converged in both tables agrees to 2.2e-7 N.
+  // Session 5: 5 (92–95° and 107°, was 13): the tabulator retries a failed node from its
+  // outer neighbour in the segment (docs/tabulate.md); these are left because 95° and 107°
+  // end their segments. Every node converged in both tables agrees to 2.1e-7 N.
   EXPECT_EQ(t.triceps.converged.cast<int>().sum(), 141 * 11);
   int biceps_failed = 0;
   for (Eigen::Index i = 0; i < t.biceps.converged.rows(); ++i)
@@ -59,7 +60,7 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
         EXPECT_EQ(j, 0) << "biceps not converged at alpha index " << j << ", theta " << t.theta_deg[i];
         EXPECT_TRUE(t.theta_deg[i] >= 92.0 && t.theta_deg[i] <= 113.0) << t.theta_deg[i];
       }
-  EXPECT_LE(biceps_failed, 13);
+  EXPECT_LE(biceps_failed, 5);
   EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
 }
 
