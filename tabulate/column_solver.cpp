@@ -180,7 +180,7 @@ ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::V
 
 void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                                  const std::vector<bool>& wanted, const std::vector<double>& alpha,
-                                 const ColumnOutputs& out, const Emit& emit) {
+                                 const ColumnOutputs& out, const Emit& emit, int outer_index) {
   if (wanted.size() != theta_indices.size()) throw std::logic_error("solve_segment: wanted of the wrong size");
   const bool no_contact = out.no_contact || out.no_contact_fields;
   if (no_contact && !free_) throw std::logic_error("solve_segment: no-contact outputs need a no-contact reference");
@@ -211,14 +211,15 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   // segment ends, with their converged states, so that a failed node can be retried from the
   // next node outward at the same α (below). Columns before that are final when solved.
   struct Held {
-    std::size_t k;
+    double theta_deg;
     bool emit;
     ColumnResult column;
     std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
+    bool failed = false;
   };
-  std::vector<Held> held;
-  for (std::size_t k = 0; k < last; ++k) {
-    const double theta = theta_axis.at(std::size_t(theta_indices[k]));
+  // The chain step to a node and its α descent (down to α index j_min), with the states.
+  const auto solve_column = [&](std::size_t k, int theta_index, bool emit_it, std::size_t j_min) {
+    const double theta = theta_axis.at(std::size_t(theta_index));
     std::vector<MuscleState> at_chain(walkers.size());
     for (std::size_t w = 0; w < walkers.size(); ++w) {
       if (k > 0 && !walkers[w]->resume())
@@ -226,37 +227,55 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
                            " deg did not re-converge");
       walkers[w]->step(theta, alpha.back(), at_chain[w]);
     }
-    if (!wanted[k] && held.empty()) continue;
-    Held h{k, wanted[k], {}, std::vector<std::vector<Eigen::VectorXd>>(walkers.size(), std::vector<Eigen::VectorXd>(alpha.size()))};
+    Held h{theta, emit_it, {}, std::vector<std::vector<Eigen::VectorXd>>(walkers.size(), std::vector<Eigen::VectorXd>(alpha.size()))};
     ColumnResult& c = h.column;
     c.muscle = muscle_;
-    c.theta_index = theta_indices[k];
+    c.theta_index = theta_index;
     c.fields = out.fields;
     c.no_contact = no_contact;
     c.no_contact_fields = out.no_contact_fields;
     c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
     c.points.resize(alpha.size());
-    bool failed = false;
     for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = alpha.size(); j-- > 0;) {
+      for (std::size_t j = alpha.size(); j-- > j_min;) {
         // Without a converged chain state at this θ there is nothing to descend from.
         const bool top = j + 1 == alpha.size();
         MuscleState s;
         if (!at_chain[w].converged || top)
           s = at_chain[w];
-        else if (fail_descent_ && fail_descent_(theta_indices[k], j))
+        else if (fail_descent_ && fail_descent_(theta_index, j))
           s.fibre_stretch.assign(std::size_t(n_elements) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
         else
           s = walkers[w]->model.solve(theta, alpha[j]);
         store(c.points[j], w, s);
         if (s.converged) h.state[w][j] = walkers[w]->model.solver().state();
-        failed = failed || !s.converged;
+        h.failed = h.failed || !s.converged;
       }
-    if (held.empty() && !failed) {
-      emit(std::move(c));
+    return h;
+  };
+  std::vector<Held> held;
+  for (std::size_t k = 0; k < last; ++k) {
+    if (!wanted[k] && held.empty()) {  // only the chain passes through
+      solve_column(k, theta_indices[k], false, alpha.size() - 1);
+      continue;
+    }
+    Held h = solve_column(k, theta_indices[k], wanted[k], 0);
+    if (held.empty() && !h.failed) {
+      emit(std::move(h.column));
       continue;
     }
     held.push_back(std::move(h));
+  }
+  // The outermost held column has no neighbour in the segment: if it failed somewhere, one
+  // more chain step to the node beyond (the next column, or the next segment's first) gives
+  // it one, solved down to the lowest failed α and never emitted.
+  const int beyond = last < theta_indices.size() ? theta_indices[last] : outer_index;
+  if (!held.empty() && held.back().failed && beyond >= 0) {
+    std::size_t j_min = alpha.size() - 1;
+    for (std::size_t w = 0; w < walkers.size(); ++w)
+      for (std::size_t j = 0; j < alpha.size(); ++j)
+        if (held.back().state[w][j].size() == 0) j_min = std::min(j_min, j);
+    held.push_back(solve_column(last, beyond, false, j_min));
   }
   // Retry every failed held node from the converged node next to it, one θ step outward at
   // the same α, walking back toward θ₀ so that a run of failures is retried node by node from
@@ -268,13 +287,11 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   for (std::size_t i = held.size(); i-- > 1;) {
     Held& outer = held[i];
     Held& inner = held[i - 1];
-    const double theta_outer = theta_axis.at(std::size_t(theta_indices[outer.k]));
-    const double theta = theta_axis.at(std::size_t(theta_indices[inner.k]));
     for (std::size_t w = 0; w < walkers.size(); ++w)
       for (std::size_t j = alpha.size(); j-- > 0;) {
         if (inner.state[w][j].size() > 0 || outer.state[w][j].size() == 0) continue;
-        if (!walkers[w]->model.restart_at(outer.state[w][j], theta_outer, alpha[j])) continue;
-        const MuscleState s = walkers[w]->model.solve(theta, alpha[j]);
+        if (!walkers[w]->model.restart_at(outer.state[w][j], outer.theta_deg, alpha[j])) continue;
+        const MuscleState s = walkers[w]->model.solve(inner.theta_deg, alpha[j]);
         if (!s.converged) continue;
         store(inner.column.points[j], w, s);
         inner.state[w][j] = walkers[w]->model.solver().state();

@@ -84,11 +84,14 @@ class ColumnSolver {
   // that fails inside a column leaves the next lower α to start from the last converged one.
   // From the first column with a failed node on, columns are emitted at the end of the
   // segment, after each failed node was retried from node k + 1 at the same α (in descending
-  // k); a node that fails again is emitted as not converged. The numbers do not depend on
-  // resuming because a resumed segment wants exactly its unemitted columns, a suffix.
+  // k); a node that fails again is emitted as not converged. If the outermost column failed
+  // somewhere, the chain takes one more step to theta_axis[outer_index] (the next segment's
+  // first node; -1 for none) to retry it from there; that column is never emitted. The numbers
+  // do not depend on resuming because a resumed segment wants exactly its unemitted columns,
+  // a suffix.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
-                     const Emit& emit);
+                     const Emit& emit, int outer_index = -1);
   // Testing only: the α descent reports the nodes the plan names (θ index, α index; never the
   // chain node at the highest α) as failed without solving them, as a fold would, so that the
   // retries can be checked on a coarse model whose nodes all converge.

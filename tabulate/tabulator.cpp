@@ -138,6 +138,7 @@ std::vector<Segment> job_segments(const TabulationJob& job) {
         seg.muscle = m;
         const std::size_t end = std::min(side->size(), k + kSegmentColumns);
         seg.theta_indices.assign(side->begin() + std::ptrdiff_t(k), side->begin() + std::ptrdiff_t(end));
+        if (end < side->size()) seg.outer_index = (*side)[end];
         segments.push_back(std::move(seg));
       }
   }
@@ -228,7 +229,8 @@ void ColumnPool::work() {
                                 finished_.push_back(std::move(r));
                               }
                               ready_.notify_one();
-                            });
+                            },
+                            w->segment.outer_index);
       std::lock_guard lock(mutex_);
       if (stop_) return;
     }

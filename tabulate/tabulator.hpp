@@ -46,6 +46,7 @@ inline constexpr int kSegmentColumns = 12;
 struct Segment {
   int muscle = 0;
   std::vector<int> theta_indices;
+  int outer_index = -1;  // the next node outward (the next segment's first), -1 at the grid's end
 };
 std::vector<Segment> job_segments(const TabulationJob& job);
 

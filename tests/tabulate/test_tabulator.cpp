@@ -350,21 +350,24 @@ TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
 
 // A node whose α descent fails is retried from the next node outward (θ + 1 step, same α) at
 // the end of its segment: on a model where every node converges, a forced failure must give
-// back the same equilibrium; a failure in the segment's outermost column has no neighbour and
-// stays not converged; and a segment resumed after its first column repeats the run exactly.
+// back the same equilibrium; a failure in the segment's outermost column is retried from one
+// extra chain step beyond the segment, or stays not converged at the end of the grid; and a
+// segment resumed after its first column repeats the run exactly.
 TEST_F(Tabulator, FailedNodeIsRetriedFromItsOuterNeighbourAndResumesTheSame) {
   const LoadedModel model = load_model_config(model_);
   const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
-  const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0}, alpha{0.0, 0.1, 0.2};
+  const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.2};
   const std::vector<int> indices{0, 1, 2, 3};
-  const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted) {
+  const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted,
+                       int outer_index = -1) {
     ColumnSolver solver(model.config, 1, reference);
     if (!failing.empty())
       solver.fail_descents_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
     std::vector<ColumnResult> out;
     ColumnOutputs o;
     o.fields = true;
-    solver.solve_segment(indices, theta_axis, wanted, alpha, o, [&](ColumnResult c) { out.push_back(std::move(c)); });
+    solver.solve_segment(indices, theta_axis, wanted, alpha, o, [&](ColumnResult c) { out.push_back(std::move(c)); },
+                         outer_index);
     return out;
   };
   const std::vector<bool> all(4, true);
@@ -391,7 +394,15 @@ TEST_F(Tabulator, FailedNodeIsRetriedFromItsOuterNeighbourAndResumesTheSame) {
   EXPECT_EQ(encode_column(retried[3]), encode_column(plain[3]));
   EXPECT_GT(retried[1].points[0].newton_iterations, 0);
 
-  // The outermost column has nothing outward to start from.
+  // At the end of the grid the outermost column has nothing outward to start from; with a
+  // node beyond the segment, one more chain step gives it one (never emitted itself).
+  const std::vector<ColumnResult> beyond = run({{2, 0}, {3, 0}, {3, 1}}, all, 4);
+  ASSERT_EQ(beyond.size(), 4u);
+  for (const auto& [k, j] : std::set<std::pair<int, std::size_t>>{{2, 0}, {3, 0}, {3, 1}}) {
+    const PointResult &p = beyond[std::size_t(k)].points[j], &q = plain[std::size_t(k)].points[j];
+    ASSERT_EQ(p.converged, 1) << "theta index " << k << ", alpha index " << j;
+    EXPECT_NEAR(p.force_N, q.force_N, 1e-6 * q.force_N);
+  }
   const std::vector<ColumnResult> outer = run({{1, 0}, {3, 0}}, all);
   ASSERT_EQ(outer.size(), 4u);
   EXPECT_EQ(outer[3].points[0].converged, 0);
