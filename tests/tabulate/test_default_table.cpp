@@ -46,21 +46,12 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
     ASSERT_EQ(m->converged_no_contact.size(), 141 * 11);
     EXPECT_EQ(m->converged_no_contact.cast<int>().sum(), 141 * 11);
   }
-  // With contact, the triceps converges everywhere; the biceps misses only passive slack
-  // nodes (α = 0 between 92° and 113°, docs/calibration.md). More failures mean a regression.
-  // Session 5: 5 (92–95° and 107°, was 13): the tabulator retries a failed node from its
-  // outer neighbour in the segment (docs/tabulate.md); these are left because 95° and 107°
-  // end their segments. Every node converged in both tables agrees to 2.1e-7 N.
+  // With contact every node converges too since session 5 (13 slack passive biceps nodes,
+  // α = 0 at 92–113°, did not before): the tabulator retries a node whose α descent fails
+  // from its outer neighbour (docs/tabulate.md). Every node converged in both tables agrees
+  // with session 4's to 2.1e-7 N. A failure anywhere is a regression.
+  EXPECT_EQ(t.biceps.converged.cast<int>().sum(), 141 * 11);
   EXPECT_EQ(t.triceps.converged.cast<int>().sum(), 141 * 11);
-  int biceps_failed = 0;
-  for (Eigen::Index i = 0; i < t.biceps.converged.rows(); ++i)
-    for (Eigen::Index j = 0; j < t.biceps.converged.cols(); ++j)
-      if (!t.biceps.converged(i, j)) {
-        ++biceps_failed;
-        EXPECT_EQ(j, 0) << "biceps not converged at alpha index " << j << ", theta " << t.theta_deg[i];
-        EXPECT_TRUE(t.theta_deg[i] >= 92.0 && t.theta_deg[i] <= 113.0) << t.theta_deg[i];
-      }
-  EXPECT_LE(biceps_failed, 5);
   EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
 }
 
