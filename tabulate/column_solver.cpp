@@ -217,9 +217,8 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
     std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
     bool failed = false;
   };
-  // The chain step to a node and its α descent (down to α index j_min), with the states.
-  const auto solve_column = [&](std::size_t k, int theta_index, bool emit_it, std::size_t j_min) {
-    const double theta = theta_axis.at(std::size_t(theta_index));
+  // Every walker's chain step to a node (the k-th of the walk), at the highest α.
+  const auto chain_step = [&](std::size_t k, double theta) {
     std::vector<MuscleState> at_chain(walkers.size());
     for (std::size_t w = 0; w < walkers.size(); ++w) {
       if (k > 0 && !walkers[w]->resume())
@@ -227,6 +226,12 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
                            " deg did not re-converge");
       walkers[w]->step(theta, alpha.back(), at_chain[w]);
     }
+    return at_chain;
+  };
+  // The chain step to a node and its α descent (down to α index j_min), with the states.
+  const auto solve_column = [&](std::size_t k, int theta_index, bool emit_it, std::size_t j_min) {
+    const double theta = theta_axis.at(std::size_t(theta_index));
+    const std::vector<MuscleState> at_chain = chain_step(k, theta);
     Held h{theta, emit_it, {}, std::vector<std::vector<Eigen::VectorXd>>(walkers.size(), std::vector<Eigen::VectorXd>(alpha.size()))};
     ColumnResult& c = h.column;
     c.muscle = muscle_;
@@ -256,7 +261,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   std::vector<Held> held;
   for (std::size_t k = 0; k < last; ++k) {
     if (!wanted[k] && held.empty()) {  // only the chain passes through
-      solve_column(k, theta_indices[k], false, alpha.size() - 1);
+      chain_step(k, theta_axis.at(std::size_t(theta_indices[k])));
       continue;
     }
     Held h = solve_column(k, theta_indices[k], wanted[k], 0);
