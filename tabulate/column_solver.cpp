@@ -193,6 +193,12 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   for (Walker* w : walkers)
     if (!w->start()) throw NotConverged(name + ": cached reference state did not converge");
   const int n_elements = contact_->model.mesh().mesh.n_elements();
+  // A node no approach reached: NaN fibre stretch like any failed solve.
+  const auto failed_state = [&] {
+    MuscleState s;
+    s.fibre_stretch.assign(std::size_t(n_elements) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
+    return s;
+  };
   const auto store = [&](PointResult& p, std::size_t w, const MuscleState& s) {
     if (w == 0) {
       PointResult q = point_from(s, out.fields);
@@ -216,6 +222,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
     ColumnResult column;
     std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
     bool failed = false;
+    bool descended = false;  // down to the lowest α (else the sweep rows are left to the walk back)
   };
   // Every walker's chain step to a node (the k-th of the walk), at the highest α.
   const auto chain_step = [&](std::size_t k, double theta) {
@@ -241,6 +248,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
     c.no_contact_fields = out.no_contact_fields;
     c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
     c.points.resize(alpha.size());
+    h.descended = j_min == 0;
     for (std::size_t w = 0; w < walkers.size(); ++w)
       for (std::size_t j = alpha.size(); j-- > j_min;) {
         // Without a converged chain state at this θ there is nothing to descend from.
@@ -249,7 +257,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
         if (!at_chain[w].converged || top)
           s = at_chain[w];
         else if (fail_descent_ && fail_descent_(theta_index, j))
-          s.fibre_stretch.assign(std::size_t(n_elements) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
+          s = failed_state();
         else
           s = walkers[w]->model.solve(theta, alpha[j]);
         store(c.points[j], w, s);
@@ -258,14 +266,20 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       }
     return h;
   };
+  // The lowest rows (α ≤ kSweepAlphaMax) of every column but the outermost are reached in θ,
+  // from the node one step outward at the same α, walking back toward θ₀ (below); so the
+  // forward pass descends only to the row above them, and no column is final before its
+  // segment ends.
+  std::size_t n_sweep = 0;
+  while (n_sweep + 1 < alpha.size() && alpha[n_sweep] <= kSweepAlphaMax) ++n_sweep;
   std::vector<Held> held;
   for (std::size_t k = 0; k < last; ++k) {
     if (!wanted[k] && held.empty()) {  // only the chain passes through
       chain_step(k, theta_axis.at(std::size_t(theta_indices[k])));
       continue;
     }
-    Held h = solve_column(k, theta_indices[k], wanted[k], 0);
-    if (held.empty() && !h.failed) {
+    Held h = solve_column(k, theta_indices[k], wanted[k], k + 1 == last ? 0 : n_sweep);
+    if (held.empty() && !h.failed && n_sweep == 0) {
       emit(std::move(h.column));
       continue;
     }
@@ -282,25 +296,52 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
         if (held.back().state[w][j].size() == 0) j_min = std::min(j_min, j);
     held.push_back(solve_column(last, beyond, false, j_min));
   }
-  // Retry every failed held node from the converged node next to it, one θ step outward at
-  // the same α, walking back toward θ₀ so that a run of failures is retried node by node from
-  // its outer end. Where the α descent runs into a fold of a slack, buckled muscle (the
-  // passive biceps in flexion), this approach in θ often stays on a regular branch
-  // (docs/tabulate.md). Held columns are consecutive, and wanted nodes always form the end of a
-  // segment (a resumed segment misses exactly its unemitted suffix), so a resumed segment
-  // retries exactly as an uninterrupted one.
+  // Walking back toward θ₀, column by column from the outermost: a node of the lowest rows
+  // starts from the node one θ step outward at the same α, and where that fails (or there is
+  // none) descends from the node above it; a node of the other rows whose descent failed is
+  // retried from the node outward. Approached in θ from the slack side, the passive biceps in
+  // flexion is pulled taut step by step and stays on a regular branch in 2–4 Newton
+  // iterations, where the α descent at fixed θ runs into a fold of the buckled muscle and
+  // takes 100–250 (docs/tabulate.md). Held columns are consecutive, and wanted nodes always
+  // form the end of a segment (a resumed segment misses exactly its unemitted suffix), so a
+  // resumed segment walks back exactly as an uninterrupted one.
+  // Solves (θ, α) from a converged state; false, with s untouched, if there is no start.
+  const auto from = [&](Walker& w, const Eigen::VectorXd& start, double theta_start, double alpha_start,
+                        double theta, double alpha_to, MuscleState& s) {
+    if (start.size() == 0 || !w.model.restart_at(start, theta_start, alpha_start)) return false;
+    s = w.model.solve(theta, alpha_to);
+    return true;
+  };
   for (std::size_t i = held.size(); i-- > 1;) {
     Held& outer = held[i];
     Held& inner = held[i - 1];
-    for (std::size_t w = 0; w < walkers.size(); ++w)
+    for (std::size_t w = 0; w < walkers.size(); ++w) {
+      Walker& walker = *walkers[w];
       for (std::size_t j = alpha.size(); j-- > 0;) {
-        if (inner.state[w][j].size() > 0 || outer.state[w][j].size() == 0) continue;
-        if (!walkers[w]->model.restart_at(outer.state[w][j], outer.theta_deg, alpha[j])) continue;
-        const MuscleState s = walkers[w]->model.solve(inner.theta_deg, alpha[j]);
-        if (!s.converged) continue;
-        store(inner.column.points[j], w, s);
-        inner.state[w][j] = walkers[w]->model.solver().state();
+        if (inner.state[w][j].size() > 0) continue;
+        PointResult& p = inner.column.points[j];
+        const auto keep = [&](const MuscleState& s) {
+          store(p, w, s);
+          if (s.converged) inner.state[w][j] = walker.model.solver().state();
+          return s.converged;
+        };
+        MuscleState s;
+        if (j >= n_sweep || inner.descended) {  // a failed descent, retried from outward
+          if (from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s) &&
+              s.converged)
+            keep(s);
+          continue;
+        }
+        const bool first_fails = fail_descent_ && fail_descent_(inner.column.theta_index, j);
+        if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s) &&
+            keep(s))
+          continue;
+        if (from(walker, inner.state[w][j + 1], inner.theta_deg, alpha[j + 1], inner.theta_deg, alpha[j], s))
+          keep(s);
+        else if (!s.converged && s.fibre_stretch.empty())
+          store(p, w, failed_state());  // neither start converged: reported as not converged
       }
+    }
   }
   for (Held& h : held)
     if (h.emit) emit(std::move(h.column));

@@ -3,13 +3,16 @@
 // muscle's θ nodes walked away from θ₀. The segment's states at the job's highest α form a
 // chain: the first is reached from the converged reference state (θ₀, α = 0, full
 // pre-stretch), every next one from the previous one; each node's α column descends from its
-// chain state. The chain runs activated because an active muscle is taut: a passive biceps
-// goes slack in flexion and its continuation in θ buckles (the α = 0 chain of the default
-// biceps failed from 96° on), while descending in α at fixed θ tracks it into slackness. Every chain step and every
-// column begins by re-solving at the stored chain state (fresh factorisation), so a column's
-// numbers depend only on the job's fixed segment layout, never on which thread or rank solved
-// it, what it solved before, or whether earlier columns were skipped on --resume: tables are
-// bit-identical for any thread or rank count.
+// chain state, except at the lowest activations, which are walked back in θ toward θ₀ from
+// the segment's outermost column. The chain runs activated because an active muscle is taut:
+// a passive biceps goes slack in flexion and its continuation in θ away from θ₀ buckles (the
+// α = 0 chain of the default biceps failed from 96° on); walked the other way, from flexion
+// toward θ₀, the muscle is pulled taut step by step and the walk converges in a few
+// iterations. Every chain step, column and walk-back step begins by re-solving at a stored
+// converged state (fresh factorisation), so a column's numbers depend only on the job's fixed
+// segment layout, never on which thread or rank solved it, what it solved before, or whether
+// earlier columns were skipped on --resume: tables are bit-identical for any thread or rank
+// count.
 // A finished column has a byte encoding shared by the checkpoint file and MPI messages.
 #include <array>
 #include <cstdint>
@@ -59,6 +62,11 @@ struct ColumnOutputs {
   bool no_contact_fields = false;  // and their fibre stretch (implies no_contact)
 };
 
+// Rows at or below this activation are reached by a walk in θ toward θ₀ rather than by the
+// α descent (solve_segment): the passive biceps goes slack and buckles in flexion, and the
+// descent to α = 0 there runs into folds (docs/tabulate.md, "The walk back").
+inline constexpr double kSweepAlphaMax = 0.1;
+
 // Binary, host byte order (the checkpoint and MPI peers run the same build). decode throws
 // InputError for bytes that are not a complete encoding.
 std::string encode_column(const ColumnResult& column);
@@ -77,24 +85,26 @@ class ColumnSolver {
                const Eigen::VectorXd* no_contact_reference = nullptr);
 
   using Emit = std::function<void(ColumnResult)>;
-  // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and,
-  // for every k with wanted[k], solves that node's α column and hands it to emit. The walk
-  // stops after the last wanted node. A chain node that fails is emitted (if wanted) as a
-  // non-converged column and the walk goes on from the last converged chain state; a point
-  // that fails inside a column leaves the next lower α to start from the last converged one.
-  // From the first column with a failed node on, columns are emitted at the end of the
-  // segment, after each failed node was retried from node k + 1 at the same α (in descending
-  // k); a node that fails again is emitted as not converged. If the outermost column failed
-  // somewhere, the chain takes one more step to theta_axis[outer_index] (the next segment's
-  // first node; -1 for none) to retry it from there; that column is never emitted. The numbers
-  // do not depend on resuming because a resumed segment wants exactly its unemitted columns,
-  // a suffix.
+  // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and
+  // solves the α column of every k with wanted[k]: at the lowest rows (α ≤ kSweepAlphaMax)
+  // only in the segment's outermost column, elsewhere down to the row above them. A chain node
+  // that fails stays non-converged and the walk goes on from the last converged chain state; a
+  // point that fails inside a column leaves the next lower α to start from the last converged
+  // one. At the segment's end the columns are walked back toward θ₀ from the outermost: a
+  // lowest-row node starts from node k + 1 at the same α and, if that fails, descends from the
+  // node above it; any other failed node is retried from node k + 1 at the same α; a node that
+  // fails again is emitted as not converged. Then the columns are handed to emit, in walk
+  // order. If the outermost column failed somewhere, the chain takes one more step to
+  // theta_axis[outer_index] (the next segment's first node; -1 for none) to retry it from
+  // there; that column is never emitted. The numbers do not depend on resuming because a
+  // resumed segment wants exactly its unemitted columns, a suffix.
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
                      const Emit& emit, int outer_index = -1);
-  // Testing only: the α descent reports the nodes the plan names (θ index, α index; never the
-  // chain node at the highest α) as failed without solving them, as a fold would, so that the
-  // retries can be checked on a coarse model whose nodes all converge.
+  // Testing only: the first approach to the nodes the plan names (θ index, α index; never the
+  // chain node at the highest α), the α descent or, at the lowest rows, the step from node
+  // k + 1, reports failure without solving, as a fold would, so that the fallbacks and retries
+  // can be checked on a coarse model whose nodes all converge.
   using FailurePlan = std::function<bool(int theta_index, std::size_t alpha_index)>;
   void fail_descents_for_testing(FailurePlan plan) { fail_descent_ = std::move(plan); }
   // One column from the reference state: a segment of one node.

@@ -348,15 +348,17 @@ TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
   EXPECT_EQ(t.triceps.converged.sum(), 0);  // not computed
 }
 
-// A node whose α descent fails is retried from the next node outward (θ + 1 step, same α) at
-// the end of its segment: on a model where every node converges, a forced failure must give
-// back the same equilibrium; a failure in the segment's outermost column is retried from one
-// extra chain step beyond the segment, or stays not converged at the end of the grid; and a
-// segment resumed after its first column repeats the run exactly.
-TEST_F(Tabulator, FailedNodeIsRetriedFromItsOuterNeighbourAndResumesTheSame) {
+// The lowest rows (α ≤ kSweepAlphaMax) are walked back in θ from the segment's outermost
+// column: on a model where every node converges they must give the same equilibria as the α
+// descent of a lone column. A lowest-row node whose step from outward fails descends from the
+// node above; a node of another row whose descent fails is retried from the next node outward
+// (θ + 1 step, same α); a failure in the outermost column is retried from one extra chain step
+// beyond the segment, or stays not converged at the end of the grid; and a segment resumed
+// after its first column repeats the run exactly.
+TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   const LoadedModel model = load_model_config(model_);
   const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
-  const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.2};
+  const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.2, 0.4};
   const std::vector<int> indices{0, 1, 2, 3};
   const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted,
                        int outer_index = -1) {
@@ -370,49 +372,56 @@ TEST_F(Tabulator, FailedNodeIsRetriedFromItsOuterNeighbourAndResumesTheSame) {
                          outer_index);
     return out;
   };
+  const auto same_state = [&](const PointResult& p, const PointResult& q, const char* what, std::size_t k,
+                              std::size_t j) {
+    ASSERT_EQ(p.converged, 1) << what << ": theta index " << k << ", alpha index " << j;
+    EXPECT_NEAR(p.force_N, q.force_N, 1e-6 * q.force_N) << what << ": theta index " << k << ", alpha index " << j;
+    EXPECT_NEAR(p.fibre_stretch.at(5), q.fibre_stretch.at(5), 1e-6) << what;
+  };
   const std::vector<bool> all(4, true);
   const std::vector<ColumnResult> plain = run({}, all);
   ASSERT_EQ(plain.size(), 4u);
-  for (const ColumnResult& c : plain)
-    for (const PointResult& p : c.points) ASSERT_EQ(p.converged, 1);
+  // Against lone columns, each descended from its chain state down to α = 0.
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(plain[k].theta_index, int(k));  // every column once, in order
+    ColumnSolver lone(model.config, 1, reference);
+    const ColumnResult c = lone.solve(int(k), theta_axis[k], alpha, true);
+    for (std::size_t j = 0; j < alpha.size(); ++j) same_state(plain[k].points[j], c.points[j], "walked back", k, j);
+  }
 
-  // (1, 0) ← (2, 0) ← (3, 0) and (2, 1) ← (3, 1): a run of failures, retried from its outer end.
-  const std::set<std::pair<int, std::size_t>> inner{{1, 0}, {2, 0}, {2, 1}};
+  // (1, 2) ← (2, 2) ← (3, 2): a run of failed descents, retried from its outer end; (2, 0) and
+  // (1, 1): failed steps from outward, descended from the node above instead.
+  const std::set<std::pair<int, std::size_t>> inner{{1, 2}, {2, 2}, {2, 0}, {1, 1}};
   const std::vector<ColumnResult> retried = run(inner, all);
   ASSERT_EQ(retried.size(), 4u);
   for (std::size_t k = 0; k < 4; ++k) {
-    EXPECT_EQ(retried[k].theta_index, int(k));  // every column once, in order
-    for (std::size_t j = 0; j < alpha.size(); ++j) {
-      const PointResult &p = retried[k].points[j], &q = plain[k].points[j];
-      ASSERT_EQ(p.converged, 1) << "theta index " << k << ", alpha index " << j;
-      EXPECT_NEAR(p.force_N, q.force_N, 1e-6 * q.force_N);
-      EXPECT_NEAR(p.fibre_stretch.at(5), q.fibre_stretch.at(5), 1e-6);
-    }
+    EXPECT_EQ(retried[k].theta_index, int(k));
+    for (std::size_t j = 0; j < alpha.size(); ++j) same_state(retried[k].points[j], plain[k].points[j], "retried", k, j);
   }
-  // Columns without a forced failure are solved exactly as before, bit for bit.
-  EXPECT_EQ(encode_column(retried[0]), encode_column(plain[0]));
+  // The column without a forced failure is solved bit for bit as before, and so are the
+  // descended rows of column 0 (its lowest rows start from column 1's, which changed path).
   EXPECT_EQ(encode_column(retried[3]), encode_column(plain[3]));
-  EXPECT_GT(retried[1].points[0].newton_iterations, 0);
+  for (std::size_t j : {2, 3}) EXPECT_EQ(retried[0].points[j].force_N, plain[0].points[j].force_N);
+  EXPECT_GT(retried[1].points[2].newton_iterations, 0);
 
   // At the end of the grid the outermost column has nothing outward to start from; with a
   // node beyond the segment, one more chain step gives it one (never emitted itself).
-  const std::vector<ColumnResult> beyond = run({{2, 0}, {3, 0}, {3, 1}}, all, 4);
+  const std::set<std::pair<int, std::size_t>> outermost{{3, 0}, {3, 1}, {3, 2}};
+  const std::vector<ColumnResult> beyond = run(outermost, all, 4);
   ASSERT_EQ(beyond.size(), 4u);
-  for (const auto& [k, j] : std::set<std::pair<int, std::size_t>>{{2, 0}, {3, 0}, {3, 1}}) {
-    const PointResult &p = beyond[std::size_t(k)].points[j], &q = plain[std::size_t(k)].points[j];
-    ASSERT_EQ(p.converged, 1) << "theta index " << k << ", alpha index " << j;
-    EXPECT_NEAR(p.force_N, q.force_N, 1e-6 * q.force_N);
-  }
-  const std::vector<ColumnResult> outer = run({{1, 0}, {3, 0}}, all);
+  for (const auto& [k, j] : outermost) same_state(beyond[3].points[j], plain[3].points[j], "beyond", 3, j);
+  const std::vector<ColumnResult> outer = run(outermost, all);
   ASSERT_EQ(outer.size(), 4u);
-  EXPECT_EQ(outer[3].points[0].converged, 0);
-  EXPECT_TRUE(std::isnan(outer[3].points[0].force_N));
-  EXPECT_TRUE(std::isnan(outer[3].points[0].fibre_stretch.at(0)));
-  EXPECT_EQ(outer[1].points[0].converged, 1);
-  EXPECT_NEAR(outer[1].points[0].force_N, plain[1].points[0].force_N, 1e-6 * plain[1].points[0].force_N);
+  for (const auto& [k, j] : outermost) {
+    EXPECT_EQ(outer[3].points[j].converged, 0);
+    EXPECT_TRUE(std::isnan(outer[3].points[j].force_N));
+    EXPECT_TRUE(std::isnan(outer[3].points[j].fibre_stretch.at(0)));
+  }
+  // With nothing outward, column 2's lowest rows descend from its α = 0.2 node.
+  for (std::size_t j = 0; j < alpha.size(); ++j) same_state(outer[2].points[j], plain[2].points[j], "no outer", 2, j);
 
-  // Column 0 was final when solved (no failure before it); a run killed after it resumes with
-  // the rest of the segment wanted and emits the same bytes.
+  // A run killed after column 0 was checkpointed resumes with the rest of the segment wanted
+  // and emits the same bytes.
   const std::vector<ColumnResult> resumed = run(inner, {false, true, true, true});
   ASSERT_EQ(resumed.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(encode_column(resumed[k]), encode_column(retried[k + 1]));
