@@ -43,12 +43,12 @@ StaticSolver::StaticSolver(Mesh mesh, std::vector<DirichletSet> constraints, con
   volume_to_force_ = 1.0 / std::cbrt(V_ref_ / std::max(1, mesh_.n_elements()));
 }
 
-void StaticSolver::set_state(const Eigen::VectorXd& U) {
+void StaticSolver::set_state(const Eigen::VectorXd& U, bool keep_factors) {
   if (U.size() != U_.size()) throw std::invalid_argument("StaticSolver::set_state: wrong state size");
   U_ = U;
   assembler_->assemble(law_, U_, R_, false);  // reaction_N() and residual() describe the new state
   // Old LU factors belong to another history; results after set_state must not depend on it.
-  factor_valid_ = false;
+  if (!keep_factors) factor_valid_ = false;
 }
 
 void StaticSolver::apply_load(const Load& load) {

@@ -106,8 +106,10 @@ class StaticSolver {
   const MuscleLaw& law() const { return law_; }
   const Eigen::VectorXd& state() const { return U_; }  // displacements then pressures
   // Sets the state and forgets earlier LU factors (the next solve refactorises), so what
-  // follows depends only on U, not on what the solver did before.
-  void set_state(const Eigen::VectorXd& U);
+  // follows depends only on U, not on what the solver did before. With keep_factors the old
+  // factors stay as GMRES preconditioner (saving a factorisation): the numbers then also
+  // depend on what was solved before, so the caller must keep that history deterministic.
+  void set_state(const Eigen::VectorXd& U, bool keep_factors = false);
   // Summed internal nodal forces over a node set at the current state: the reaction the
   // supports exert on the body (MODEL.md §5: muscle force = its norm over the insertion).
   Vec3 reaction_N(const std::vector<int>& nodes) const;

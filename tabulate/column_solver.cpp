@@ -305,10 +305,13 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   // takes 100–250 (docs/tabulate.md). Held columns are consecutive, and wanted nodes always
   // form the end of a segment (a resumed segment misses exactly its unemitted suffix), so a
   // resumed segment walks back exactly as an uninterrupted one.
-  // Solves (θ, α) from a converged state; false, with s untouched, if there is no start.
+  // Solves (θ, α) from a converged state; false, with s untouched, if there is no start. The
+  // LU factors of the walk's previous step stay as preconditioner (a factorisation saved per
+  // step; the walk's order is fixed, so the numbers still are).
   const auto from = [&](Walker& w, const Eigen::VectorXd& start, double theta_start, double alpha_start,
                         double theta, double alpha_to, MuscleState& s) {
-    if (start.size() == 0 || !w.model.restart_at(start, theta_start, alpha_start)) return false;
+    if (start.size() == 0) return false;
+    w.model.continue_from(start, theta_start, alpha_start);
     s = w.model.solve(theta, alpha_to);
     return true;
   };

@@ -8,11 +8,12 @@
 // a passive biceps goes slack in flexion and its continuation in θ away from θ₀ buckles (the
 // α = 0 chain of the default biceps failed from 96° on); walked the other way, from flexion
 // toward θ₀, the muscle is pulled taut step by step and the walk converges in a few
-// iterations. Every chain step, column and walk-back step begins by re-solving at a stored
-// converged state (fresh factorisation), so a column's numbers depend only on the job's fixed
-// segment layout, never on which thread or rank solved it, what it solved before, or whether
-// earlier columns were skipped on --resume: tables are bit-identical for any thread or rank
-// count.
+// iterations. Every chain step and column begins by re-solving at a stored converged state
+// (fresh factorisation); a walk-back step starts from a stored state keeping the LU factors of
+// the step before it, which lies outward of it in the same segment. So a column's numbers
+// depend only on the job's fixed segment layout, never on which thread or rank solved it,
+// what it solved before, or whether earlier columns were skipped on --resume: tables are
+// bit-identical for any thread or rank count.
 // A finished column has a byte encoding shared by the checkpoint file and MPI messages.
 #include <array>
 #include <cstdint>

@@ -110,6 +110,17 @@ bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg, double 
   return rep.converged;
 }
 
+void MuscleModel::continue_from(const Eigen::VectorXd& U, double theta_deg, double alpha) {
+  check_state_input(theta_deg, alpha);
+  // Load first, so that the residual set_state assembles is that of U under this (θ, α).
+  solver_->apply_load(load_at(theta_deg, alpha, 1.0));
+  solver_->set_state(U, true);
+  theta_deg_ = theta_deg;
+  alpha_ = alpha;
+  prestretch_share_ = 1.0;
+  at_equilibrium_ = true;
+}
+
 MuscleState MuscleModel::measure(MuscleState st) const {
   // A failed continuation leaves the solver at another (θ, α): nothing of it is this state's data.
   if (!st.converged) {

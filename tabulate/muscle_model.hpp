@@ -52,6 +52,11 @@ class MuscleModel {
   // rank ran them. Returns false if U is not converged there; solve() then reports every
   // state as not converged until a restart succeeds.
   bool restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha);
+  // Puts the model at U, converged at (θ, α, full pre-stretch) by this model, without
+  // re-solving and keeping the solver's LU factors as preconditioner: a factorisation cheaper
+  // than restart_at, but what follows then also depends on what this model solved before
+  // (the caller keeps that order fixed).
+  void continue_from(const Eigen::VectorXd& U, double theta_deg, double alpha);
   bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg, 0.0); }
 
   const ModelConfig& config() const { return config_; }
