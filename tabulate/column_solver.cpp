@@ -339,7 +339,9 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
         if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s) &&
             keep(s))
           continue;
-        if (from(walker, inner.state[w][j + 1], inner.theta_deg, alpha[j + 1], inner.theta_deg, alpha[j], s))
+        std::size_t above = j + 1;  // the nearest converged node above (as in the descent)
+        while (above + 1 < alpha.size() && inner.state[w][above].size() == 0) ++above;
+        if (from(walker, inner.state[w][above], inner.theta_deg, alpha[above], inner.theta_deg, alpha[j], s))
           keep(s);
         else if (!s.converged && s.fibre_stretch.empty())
           store(p, w, failed_state());  // neither start converged: reported as not converged

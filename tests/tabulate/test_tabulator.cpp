@@ -420,6 +420,14 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   // With nothing outward, column 2's lowest rows descend from its α = 0.2 node.
   for (std::size_t j = 0; j < alpha.size(); ++j) same_state(outer[2].points[j], plain[2].points[j], "no outer", 2, j);
 
+  // A failed node that nothing reaches leaves the row below to descend from the nearest
+  // converged node above it: (2, 2) fails with (3, 2), and (2, 1), whose step from (3, 1) is
+  // made to fail, descends from the chain node (2, 3).
+  const std::vector<ColumnResult> gap = run({{3, 2}, {2, 2}, {2, 1}}, all);
+  ASSERT_EQ(gap.size(), 4u);
+  EXPECT_EQ(gap[2].points[2].converged, 0);
+  for (std::size_t j : {0, 1}) same_state(gap[2].points[j], plain[2].points[j], "below a gap", 2, j);
+
   // A run killed after column 0 was checkpointed resumes with the rest of the segment wanted
   // and emits the same bytes.
   const std::vector<ColumnResult> resumed = run(inner, {false, true, true, true});
