@@ -335,16 +335,21 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
             keep(s);
           continue;
         }
+        // The step from outward first (the hook may fail it), then the descent from the nearest
+        // converged node above, as in the forward pass.
         const bool first_fails = fail_descent_ && fail_descent_(inner.column.theta_index, j);
-        if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s) &&
-            keep(s))
-          continue;
-        std::size_t above = j + 1;  // the nearest converged node above (as in the descent)
+        bool tried = false;
+        if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s)) {
+          tried = true;
+          if (keep(s)) continue;
+        }
+        std::size_t above = j + 1;
         while (above + 1 < alpha.size() && inner.state[w][above].size() == 0) ++above;
-        if (from(walker, inner.state[w][above], inner.theta_deg, alpha[above], inner.theta_deg, alpha[j], s))
+        if (from(walker, inner.state[w][above], inner.theta_deg, alpha[above], inner.theta_deg, alpha[j], s)) {
+          tried = true;
           keep(s);
-        else if (!s.converged && s.fibre_stretch.empty())
-          store(p, w, failed_state());  // neither start converged: reported as not converged
+        }
+        if (!tried) store(p, w, failed_state());  // no start at all: reported as not converged
       }
     }
   }

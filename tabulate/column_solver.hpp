@@ -93,7 +93,7 @@ class ColumnSolver {
   // point that fails inside a column leaves the next lower α to start from the last converged
   // one. At the segment's end the columns are walked back toward θ₀ from the outermost: a
   // lowest-row node starts from node k + 1 at the same α and, if that fails, descends from the
-  // node above it; any other failed node is retried from node k + 1 at the same α; a node that
+  // nearest converged node above it; any other failed node is retried from node k + 1 at the same α; a node that
   // fails again is emitted as not converged. Then the columns are handed to emit, in walk
   // order. If the outermost column failed somewhere, the chain takes one more step to
   // theta_axis[outer_index] (the next segment's first node; -1 for none) to retry it from
