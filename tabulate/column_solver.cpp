@@ -213,9 +213,9 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       if (out.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
     }
   };
-  // From the segment's first column with a failed node on, columns are held back until the
-  // segment ends, with their converged states, so that a failed node can be retried from the
-  // next node outward at the same α (below). Columns before that are final when solved.
+  // Columns are held back until the segment ends, with their converged states, for the walk
+  // back (below): the lowest rows are solved there and failed nodes retried. Only a job with no
+  // row at or below kSweepAlphaMax emits its columns before its first failure as they come.
   struct Held {
     double theta_deg;
     bool emit;
