@@ -15,6 +15,11 @@ int main(int argc, char** argv) {
   // refuses them nothing changes but the speed, so the return values are not errors.
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // The tabulator's solver threads allocate from glibc's per-thread arenas, whose 64 MB heaps
+  // are unmapped as soon as they fall empty whatever M_TRIM_THRESHOLD says (only the top pad
+  // holds them). A pad of a whole heap keeps them: on the triceps job 54:65 with 2 threads,
+  // minor page faults fell from 634 000 to 41 000 and system time from 4.3 s to 0.4 s.
+  mallopt(M_TOP_PAD, 64 << 20);
   CLI::App app{"elbow: continuum-mechanical elbow simulator (biceps/triceps FE, force tables, equilibrium)"};
   app.require_subcommand(1);
   elbow::app::register_material_command(app);
