@@ -1,10 +1,14 @@
 #include "fe_core/sparse_solver.hpp"
 
 #include <dlfcn.h>
+#include <umfpack.h>
 
+#include <algorithm>
+#include <array>
+#include <numeric>
 #include <stdexcept>
-
-#include <Eigen/UmfPackSupport>
+#include <string>
+#include <utility>
 
 namespace elbow::fe {
 namespace {
@@ -23,40 +27,179 @@ void pin_blas_to_one_thread() {
   (void)done;
 }
 
+// One triangular factor as lines (rows of L, columns of U), each line's off-diagonal
+// entries cut into runs of consecutive indices. The factors of our meshes have about 60
+// entries per run, so the substitutions below are dense dot products and axpys over
+// contiguous memory, which the compiler vectorises; UMFPACK's own solve walks its packed
+// fronts entry by entry and took about 2.5 times as long for the same factors.
+struct RunFactor {
+  std::vector<int> line_first_run;  // size n + 1
+  std::vector<int> run_start;       // first index of the run in the other dimension
+  std::vector<int> run_length;
+  std::vector<int> run_offset;      // into values
+  std::vector<double> values;       // the off-diagonal entries, run after run
+  std::vector<double> inv_diagonal;
+};
+
+// Lines given in compressed form (p, index, x) as UMFPACK returns them. A line may come in
+// any order and holds its diagonal entry at most once; a missing or zero diagonal is
+// singular.
+bool cut_into_runs(int n, const std::vector<int>& p, const std::vector<int>& index, const std::vector<double>& x,
+                   RunFactor& f) {
+  f = RunFactor{};
+  f.line_first_run.reserve(std::size_t(n) + 1);
+  f.inv_diagonal.assign(std::size_t(n), 0.0);
+  f.values.reserve(x.size());
+  std::vector<std::pair<int, double>> line;
+  for (int i = 0; i < n; ++i) {
+    f.line_first_run.push_back(int(f.run_start.size()));
+    line.clear();
+    double diagonal = 0.0;
+    for (int k = p[std::size_t(i)]; k < p[std::size_t(i) + 1]; ++k) {
+      if (index[std::size_t(k)] == i)
+        diagonal = x[std::size_t(k)];
+      else
+        line.emplace_back(index[std::size_t(k)], x[std::size_t(k)]);
+    }
+    if (diagonal == 0.0) return false;
+    f.inv_diagonal[std::size_t(i)] = 1.0 / diagonal;
+    std::sort(line.begin(), line.end());  // already sorted from UMFPACK; a no-op pass then
+    for (std::size_t k = 0; k < line.size(); ++k) {
+      if (k == 0 || line[k].first != line[k - 1].first + 1) {
+        f.run_start.push_back(line[k].first);
+        f.run_length.push_back(0);
+        f.run_offset.push_back(int(f.values.size()));
+      }
+      ++f.run_length.back();
+      f.values.push_back(line[k].second);
+    }
+  }
+  f.line_first_run.push_back(int(f.run_start.size()));
+  return true;
+}
+
+// UMFPACK reads the compressed arrays directly.
+const SparseMatrix& compressed_form(const SparseMatrix& A, SparseMatrix& copy) {
+  if (A.isCompressed()) return A;
+  copy = A;
+  copy.makeCompressed();
+  return copy;
+}
+
 }  // namespace
 
 struct SparseLuSolver::Impl {
-  Eigen::UmfPackLU<SparseMatrix> lu;
-  bool analyzed = false;
+  std::array<double, UMFPACK_CONTROL> control{};
+  void* symbolic = nullptr;
+  int n = 0;
+  bool valid = false;  // the factors below belong to the last successful factorisation
+  // P R A Q = L U (UMFPACK's convention): row scaling, permutations and the two factors.
+  std::vector<double> row_scale;  // multiplies row i of A
+  std::vector<int> P, Q;
+  RunFactor L;  // by rows
+  RunFactor U;  // by columns
+
+  Impl() { umfpack_di_defaults(control.data()); }
+  ~Impl() { release_symbolic(); }
+  void release_symbolic() {
+    if (symbolic) umfpack_di_free_symbolic(&symbolic);
+    symbolic = nullptr;
+  }
 };
 
-SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) {
-  pin_blas_to_one_thread();
-  // No iterative refinement inside UMFPACK: each refinement step is a residual with A plus
-  // another pair of triangular solves (two thirds of a solve's time, measured), and every
-  // caller already corrects the answer itself (Newton, or GMRES around this solve).
-  impl_->lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
-}
+SparseLuSolver::SparseLuSolver() : impl_(std::make_unique<Impl>()) { pin_blas_to_one_thread(); }
 SparseLuSolver::~SparseLuSolver() = default;
 SparseLuSolver::SparseLuSolver(SparseLuSolver&&) noexcept = default;
 SparseLuSolver& SparseLuSolver::operator=(SparseLuSolver&&) noexcept = default;
 
 void SparseLuSolver::analyze(const SparseMatrix& A) {
-  impl_->lu.analyzePattern(A);
-  impl_->analyzed = impl_->lu.info() == Eigen::Success;
-  if (!impl_->analyzed) throw std::runtime_error("UMFPACK symbolic analysis failed");
+  if (A.rows() != A.cols()) throw std::invalid_argument("sparse LU of a non-square matrix");
+  SparseMatrix copy;
+  const SparseMatrix& M = compressed_form(A, copy);
+  impl_->release_symbolic();
+  impl_->valid = false;
+  impl_->n = int(M.rows());
+  // The values let UMFPACK choose its strategy (symmetric or not) from the matrix itself.
+  const int status = umfpack_di_symbolic(impl_->n, impl_->n, M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr(),
+                                         &impl_->symbolic, impl_->control.data(), nullptr);
+  if (status != UMFPACK_OK) {
+    impl_->release_symbolic();
+    throw std::runtime_error("UMFPACK symbolic analysis failed (status " + std::to_string(status) + ")");
+  }
 }
 
 bool SparseLuSolver::factorize(const SparseMatrix& A) {
-  if (!impl_->analyzed) analyze(A);
-  impl_->lu.factorize(A);
+  if (!impl_->symbolic) analyze(A);
+  if (A.rows() != impl_->n || A.cols() != impl_->n) throw std::invalid_argument("sparse LU: matrix size changed");
+  SparseMatrix copy;
+  const SparseMatrix& M = compressed_form(A, copy);
+  Impl& d = *impl_;
+  d.valid = false;
   ++n_factorizations_;
-  return impl_->lu.info() == Eigen::Success;
+  void* numeric = nullptr;
+  const int status = umfpack_di_numeric(M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr(), d.symbolic, &numeric,
+                                        d.control.data(), nullptr);
+  if (status != UMFPACK_OK) {  // singular (a warning in UMFPACK's terms) or out of memory
+    if (numeric) umfpack_di_free_numeric(&numeric);
+    return false;
+  }
+  // Take the factors out once; every later solve reads only these copies.
+  int lnz = 0, unz = 0, n_row = 0, n_col = 0, nz_udiag = 0;
+  umfpack_di_get_lunz(&lnz, &unz, &n_row, &n_col, &nz_udiag, numeric);
+  const std::size_t n = std::size_t(d.n);
+  const auto n_L = static_cast<std::size_t>(lnz), n_U = static_cast<std::size_t>(unz);
+  std::vector<int> Lp(n + 1), Lj(n_L), Up(n + 1), Ui(n_U);
+  std::vector<double> Lx(n_L), Ux(n_U), Rs(n);
+  d.P.assign(n, 0);
+  d.Q.assign(n, 0);
+  int do_recip = 0;
+  const int got = umfpack_di_get_numeric(Lp.data(), Lj.data(), Lx.data(), Up.data(), Ui.data(), Ux.data(), d.P.data(),
+                                         d.Q.data(), nullptr, &do_recip, Rs.data(), numeric);
+  umfpack_di_free_numeric(&numeric);
+  if (got != UMFPACK_OK) throw std::runtime_error("UMFPACK could not return its factors (status " + std::to_string(got) + ")");
+  d.row_scale.resize(n);
+  for (std::size_t i = 0; i < n; ++i) d.row_scale[i] = do_recip ? Rs[i] : 1.0 / Rs[i];
+  if (!cut_into_runs(d.n, Lp, Lj, Lx, d.L) || !cut_into_runs(d.n, Up, Ui, Ux, d.U)) return false;
+  d.valid = true;
+  return true;
 }
 
 Eigen::VectorXd SparseLuSolver::solve(const Eigen::VectorXd& b) const {
-  Eigen::VectorXd x = impl_->lu.solve(b);
-  if (impl_->lu.info() != Eigen::Success) throw std::runtime_error("UMFPACK solve failed");
+  const Impl& d = *impl_;
+  if (!d.valid) throw std::runtime_error("sparse LU solve without a valid factorisation");
+  if (b.size() != d.n) throw std::invalid_argument("sparse LU solve: right-hand side has the wrong size");
+  const int n = d.n;
+  // A x = b  ⇔  L U (Qᵀx) = P R b   (UMFPACK User Guide, umfpack_get_numeric).
+  Eigen::VectorXd y(n);
+  for (int k = 0; k < n; ++k) y[k] = d.row_scale[std::size_t(d.P[std::size_t(k)])] * b[d.P[std::size_t(k)]];
+  const RunFactor& L = d.L;
+  for (int i = 0; i < n; ++i) {  // forward, row by row: dot products over earlier entries
+    double s = y[i];
+    for (int r = L.line_first_run[std::size_t(i)]; r < L.line_first_run[std::size_t(i) + 1]; ++r) {
+      const double* v = L.values.data() + L.run_offset[std::size_t(r)];
+      const double* yr = y.data() + L.run_start[std::size_t(r)];
+      const int m = L.run_length[std::size_t(r)];
+      double t = 0.0;
+#pragma omp simd reduction(+ : t)
+      for (int k = 0; k < m; ++k) t += v[k] * yr[k];
+      s -= t;
+    }
+    y[i] = s * L.inv_diagonal[std::size_t(i)];
+  }
+  const RunFactor& U = d.U;
+  for (int j = n - 1; j >= 0; --j) {  // backward, column by column: axpys into earlier entries
+    const double xj = y[j] * U.inv_diagonal[std::size_t(j)];
+    y[j] = xj;
+    for (int r = U.line_first_run[std::size_t(j)]; r < U.line_first_run[std::size_t(j) + 1]; ++r) {
+      const double* v = U.values.data() + U.run_offset[std::size_t(r)];
+      double* yr = y.data() + U.run_start[std::size_t(r)];
+      const int m = U.run_length[std::size_t(r)];
+#pragma omp simd
+      for (int k = 0; k < m; ++k) yr[k] -= xj * v[k];
+    }
+  }
+  Eigen::VectorXd x(n);
+  for (int k = 0; k < n; ++k) x[d.Q[std::size_t(k)]] = y[k];
   return x;
 }
 
