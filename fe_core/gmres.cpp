@@ -16,6 +16,7 @@ GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearO
   }
   const int m = max_iterations;
   Eigen::MatrixXd V(b.size(), m + 1);        // Arnoldi basis
+  Eigen::MatrixXd Z(b.size(), m);            // M⁻¹ v_k, kept so that x needs no extra M⁻¹
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m + 1, m);
   Eigen::VectorXd cs = Eigen::VectorXd::Zero(m), sn = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd g = Eigen::VectorXd::Zero(m + 1);
@@ -24,7 +25,8 @@ GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearO
   int k = 0;
   for (; k < m; ++k) {
     // Arnoldi with modified Gram–Schmidt on A M⁻¹ v_k.
-    Eigen::VectorXd w = A * apply_M_inverse(V.col(k));
+    Z.col(k) = apply_M_inverse(V.col(k));
+    Eigen::VectorXd w = A * Z.col(k);
     for (int i = 0; i <= k; ++i) {
       H(i, k) = V.col(i).dot(w);
       w -= H(i, k) * V.col(i);
@@ -51,9 +53,9 @@ GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearO
     }
   }
   r.iterations = k;
-  // x = M⁻¹ V y with H y = g (upper triangular after the rotations).
+  // x = M⁻¹ V y = Z y with H y = g (upper triangular after the rotations).
   const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
-  r.x = apply_M_inverse(V.leftCols(k) * y);
+  r.x = Z.leftCols(k) * y;
   r.relative_residual = (b - A * r.x).norm() / b_norm;
   r.converged = r.relative_residual <= rel_tol;
   return r;

@@ -2,7 +2,9 @@
 // Right-preconditioned GMRES without restart (Saad, Iterative Methods for Sparse Linear
 // Systems, 2nd ed., Alg. 9.5). Newton uses it with the LU factors of an earlier tangent as
 // the preconditioner: when the tangent has changed little, a few Krylov steps replace a
-// new factorisation, and the solve stays accurate enough to keep Newton quadratic.
+// new factorisation, and the solve stays accurate enough to keep Newton quadratic. The
+// preconditioned vectors M⁻¹v_k are kept, as flexible GMRES does (Alg. 9.6), so forming x
+// costs no further preconditioner solve.
 #include <functional>
 
 #include <Eigen/Dense>
