@@ -50,29 +50,37 @@ bool cut_into_runs(int n, const std::vector<int>& p, const std::vector<int>& ind
   f.line_first_run.reserve(std::size_t(n) + 1);
   f.inv_diagonal.assign(std::size_t(n), 0.0);
   f.values.reserve(x.size());
-  std::vector<std::pair<int, double>> line;
+  std::vector<std::pair<int, double>> unsorted;
   for (int i = 0; i < n; ++i) {
     f.line_first_run.push_back(int(f.run_start.size()));
-    line.clear();
+    const auto begin = std::size_t(p[std::size_t(i)]), end = std::size_t(p[std::size_t(i) + 1]);
     double diagonal = 0.0;
-    for (int k = p[std::size_t(i)]; k < p[std::size_t(i) + 1]; ++k) {
-      if (index[std::size_t(k)] == i)
-        diagonal = x[std::size_t(k)];
-      else
-        line.emplace_back(index[std::size_t(k)], x[std::size_t(k)]);
-    }
-    if (diagonal == 0.0) return false;
-    f.inv_diagonal[std::size_t(i)] = 1.0 / diagonal;
-    std::sort(line.begin(), line.end());  // already sorted from UMFPACK; a no-op pass then
-    for (std::size_t k = 0; k < line.size(); ++k) {
-      if (k == 0 || line[k].first != line[k - 1].first + 1) {
-        f.run_start.push_back(line[k].first);
+    int previous = -2;
+    auto add = [&](int j, double v) {
+      if (j == i) {
+        diagonal = v;
+        return;
+      }
+      if (j != previous + 1) {
+        f.run_start.push_back(j);
         f.run_length.push_back(0);
         f.run_offset.push_back(int(f.values.size()));
       }
       ++f.run_length.back();
-      f.values.push_back(line[k].second);
+      f.values.push_back(v);
+      previous = j;
+    };
+    // UMFPACK returns every line sorted; any other order is sorted here first.
+    if (std::is_sorted(index.begin() + long(begin), index.begin() + long(end))) {
+      for (std::size_t k = begin; k < end; ++k) add(index[k], x[k]);
+    } else {
+      unsorted.clear();
+      for (std::size_t k = begin; k < end; ++k) unsorted.emplace_back(index[k], x[k]);
+      std::sort(unsorted.begin(), unsorted.end());
+      for (const auto& [j, v] : unsorted) add(j, v);
     }
+    if (diagonal == 0.0) return false;
+    f.inv_diagonal[std::size_t(i)] = 1.0 / diagonal;
   }
   f.line_first_run.push_back(int(f.run_start.size()));
   return true;
