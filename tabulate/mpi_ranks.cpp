@@ -10,6 +10,8 @@ namespace elbow::model {
 namespace {
 
 constexpr int kColumnTag = 17;
+constexpr int kRequestTag = 18;
+constexpr int kGrantTag = 19;
 
 }  // namespace
 
@@ -67,6 +69,37 @@ std::vector<std::string> Ranks::receive_at_root() const {
     MPI_Recv(bytes.data(), n, MPI_BYTE, status.MPI_SOURCE, kColumnTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     out.push_back(std::move(bytes));
   }
+}
+
+void Ranks::request_work() const {
+  int nothing = 0;
+  MPI_Send(&nothing, 1, MPI_INT, 0, kRequestTag, MPI_COMM_WORLD);
+}
+
+std::vector<int> Ranks::work_requests() const {
+  std::vector<int> from;
+  if (size_ == 1) return from;
+  while (true) {
+    int waiting = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &waiting, &status);
+    if (!waiting) return from;
+    int nothing = 0;
+    MPI_Recv(&nothing, 1, MPI_INT, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    from.push_back(status.MPI_SOURCE);
+  }
+}
+
+void Ranks::grant_work(int to_rank, long index) const {
+  MPI_Send(&index, 1, MPI_LONG, to_rank, kGrantTag, MPI_COMM_WORLD);
+}
+
+bool Ranks::receive_grant(long& index) const {
+  int waiting = 0;
+  MPI_Iprobe(0, kGrantTag, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
+  if (!waiting) return false;
+  MPI_Recv(&index, 1, MPI_LONG, 0, kGrantTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return true;
 }
 
 void Ranks::abort(int exit_code) const {

@@ -25,6 +25,15 @@ class Ranks {
   void send_to_root(const std::string& bytes) const;
   // At the root: every message that has arrived, without waiting.
   std::vector<std::string> receive_at_root() const;
+
+  // Dynamic dealing of work items (indices into a list every rank holds): a non-root rank
+  // asks the root for one, the root answers with an index or -1 (no more work).
+  void request_work() const;
+  // At the root: the ranks whose requests have arrived, without waiting.
+  std::vector<int> work_requests() const;
+  void grant_work(int to_rank, long index) const;
+  // At a non-root rank: the root's answer, if it has arrived (-1: no more work).
+  bool receive_grant(long& index) const;
   // Ends every rank (mpirun reports exit_code); used when one rank cannot go on.
   [[noreturn]] void abort(int exit_code) const;
 

@@ -177,20 +177,13 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   std::string todo_bytes = encode_ids(todo);
   ranks.broadcast(todo_bytes);
   todo = decode_ids(todo_bytes);
-  // Every rank plans the same segments from the same job and list and deals them out the same
-  // way: most expensive first, each to the rank with the least work so far.
-  std::vector<SegmentWork> mine;
-  {
-    std::vector<double> load(std::size_t(ranks.size()), 0.0);
-    for (SegmentWork& w : plan_segments(job, todo)) {
-      const auto r = std::size_t(std::min_element(load.begin(), load.end()) - load.begin());
-      load[r] += w.cost;
-      if (int(r) == ranks.rank()) mine.push_back(std::move(w));
-    }
-  }
-  std::size_t n_mine = 0;
-  for (const SegmentWork& w : mine) n_mine += w.n_wanted();
+  // Every rank plans the same segments from the same job and list, most expensive first.
+  // One process: its threads take them in that order. Several ranks: the root deals them
+  // out one at a time to whichever thread, on any rank, falls idle (a static split by the
+  // cost estimate left one rank idle for a sixth of the full tabulation, session 7).
+  std::vector<SegmentWork> plan = plan_segments(job, todo);
   const std::size_t n_columns = done.size() + todo.size();
+  const bool dealt = ranks.size() > 1 && !plan.empty();
 
   TabulateSummary summary;
   summary.columns_restored = done.size();
@@ -200,7 +193,8 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   // The root polls MPI between local results, so it waits less when other ranks report.
   const auto poll = std::chrono::milliseconds(ranks.size() > 1 ? 20 : 200);
   {
-    ColumnPool pool(job, mine, threads);
+    const std::size_t n_plan = plan.size();
+    ColumnPool pool(job, std::move(plan), threads, dealt ? ColumnPool::Dealing::granted : ColumnPool::Dealing::all);
     auto store = [&](ColumnResult c) {
       writer->append(encode_column(c));
       progress.add(c.points.size(), count_non_converged(c));
@@ -208,7 +202,21 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
       done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
     };
     if (root) {
+      std::size_t next = 0;  // the next segment of the plan to deal out
+      std::vector<bool> told_to_end(std::size_t(ranks.size()), false);
+      const auto answer_requests = [&] {
+        for (int r : ranks.work_requests()) {
+          const bool more = next < n_plan;
+          ranks.grant_work(r, more ? long(next++) : -1L);
+          if (!more) told_to_end[std::size_t(r)] = true;
+        }
+      };
       while (summary.columns_solved < todo.size()) {
+        if (dealt) {
+          while (next < n_plan && pool.wants_work()) pool.grant(next++);
+          if (next == n_plan) pool.end_grants();
+          answer_requests();
+        }
         for (ColumnResult& c : pool.collect(poll)) store(std::move(c));
         for (const std::string& bytes : ranks.receive_at_root()) {
           ColumnResult c = decode_column(bytes);
@@ -217,10 +225,38 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
         }
         progress.tick();
       }
+      // Every other rank asks once more when it runs dry; it may leave only when told so.
+      if (dealt) {
+        pool.end_grants();
+        while (std::count(told_to_end.begin() + 1, told_to_end.end(), false) > 0) {
+          answer_requests();
+          std::this_thread::sleep_for(poll);
+        }
+      }
     } else {
-      while (!pool.all_collected())
-        for (const ColumnResult& c : pool.collect(poll)) ranks.send_to_root(encode_column(c));
-      summary.columns_solved = n_mine;
+      bool asked = false, ended = !dealt;
+      std::size_t n_sent = 0;
+      while (!ended || !pool.all_collected()) {
+        if (!ended && !asked && pool.wants_work()) {
+          ranks.request_work();
+          asked = true;
+        }
+        long index = -1;
+        if (asked && ranks.receive_grant(index)) {
+          asked = false;
+          if (index < 0) {
+            ended = true;
+            pool.end_grants();
+          } else {
+            pool.grant(std::size_t(index));
+          }
+        }
+        for (const ColumnResult& c : pool.collect(poll)) {
+          ranks.send_to_root(encode_column(c));
+          ++n_sent;
+        }
+      }
+      summary.columns_solved = n_sent;
       return summary;
     }
   }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "equilibrium/lever_arms.hpp"
 #include "fe_core/errors.hpp"
@@ -177,8 +178,8 @@ std::vector<SegmentWork> plan_segments(const TabulationJob& job, const std::vect
   return out;
 }
 
-ColumnPool::ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads)
-    : job_(job), work_(std::move(segments)) {
+ColumnPool::ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads, Dealing dealing)
+    : job_(job), work_(std::move(segments)), dealing_(dealing) {
   for (const SegmentWork& w : work_) n_columns_ += w.n_wanted();
   const int n = std::max(1, std::min<int>(threads, int(work_.size())));
   for (int t = 0; t < n && !work_.empty(); ++t) threads_.emplace_back([this] { work(); });
@@ -189,7 +190,36 @@ ColumnPool::~ColumnPool() {
     std::lock_guard lock(mutex_);
     stop_ = true;
   }
+  granted_ready_.notify_all();
   for (std::thread& t : threads_) t.join();
+}
+
+bool ColumnPool::all_collected() {
+  std::lock_guard lock(mutex_);
+  if (dealing_ == Dealing::all) return collected_ == n_columns_;
+  return grants_ended_ && granted_.empty() && n_ended_ == int(threads_.size()) && finished_.empty();
+}
+
+bool ColumnPool::wants_work() {
+  std::lock_guard lock(mutex_);
+  return dealing_ == Dealing::granted && !grants_ended_ && n_idle_ > int(granted_.size());
+}
+
+void ColumnPool::grant(std::size_t segment_index) {
+  {
+    std::lock_guard lock(mutex_);
+    if (segment_index >= work_.size()) throw std::logic_error("ColumnPool::grant: no such segment");
+    granted_.push_back(segment_index);
+  }
+  granted_ready_.notify_one();
+}
+
+void ColumnPool::end_grants() {
+  {
+    std::lock_guard lock(mutex_);
+    grants_ended_ = true;
+  }
+  granted_ready_.notify_all();
 }
 
 const Eigen::VectorXd& ColumnPool::reference_state(int muscle) {
@@ -214,9 +244,21 @@ void ColumnPool::work() {
     while (true) {
       const SegmentWork* w = nullptr;
       {
-        std::lock_guard lock(mutex_);
-        if (stop_ || error_ || next_ >= work_.size()) return;
-        w = &work_[next_++];
+        std::unique_lock lock(mutex_);
+        if (dealing_ == Dealing::all) {
+          if (stop_ || error_ || next_ >= work_.size()) return;
+          w = &work_[next_++];
+        } else {
+          ++n_idle_;
+          granted_ready_.wait(lock, [&] { return stop_ || error_ || grants_ended_ || !granted_.empty(); });
+          --n_idle_;
+          if (stop_ || error_ || granted_.empty()) {
+            ++n_ended_;
+            return;
+          }
+          w = &work_[granted_.front()];
+          granted_.pop_front();
+        }
       }
       const int m = w->segment.muscle;
       auto& solver = solvers[std::size_t(m)];

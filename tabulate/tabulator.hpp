@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <exception>
 #include <map>
 #include <memory>
@@ -66,7 +67,11 @@ std::vector<SegmentWork> plan_segments(const TabulationJob& job, const std::vect
 // progress) while the workers run.
 class ColumnPool {
  public:
-  ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads);
+  // Granted: the workers solve only the segments handed to them by grant() (MPI ranks take
+  // their work from the root this way), and end after end_grants(); otherwise they take
+  // every segment in order.
+  enum class Dealing { all, granted };
+  ColumnPool(const TabulationJob& job, std::vector<SegmentWork> segments, int threads, Dealing dealing = Dealing::all);
   ~ColumnPool();
   ColumnPool(const ColumnPool&) = delete;
   ColumnPool& operator=(const ColumnPool&) = delete;
@@ -74,7 +79,13 @@ class ColumnPool {
   // Columns finished since the last call, after waiting up to `timeout` for the first one.
   // Rethrows the exception of a failed worker.
   std::vector<ColumnResult> collect(std::chrono::milliseconds timeout);
-  bool all_collected() const { return collected_ == n_columns_; }
+  // Every column solved and collected (granted: no more grants, and the workers are done).
+  bool all_collected();
+
+  // Granted dealing: more workers idle than segments granted and not yet taken.
+  bool wants_work();
+  void grant(std::size_t segment_index);
+  void end_grants();
 
  private:
   void work();
@@ -82,12 +93,17 @@ class ColumnPool {
 
   const TabulationJob& job_;
   std::vector<SegmentWork> work_;
+  Dealing dealing_;
   std::size_t n_columns_ = 0, next_ = 0, collected_ = 0;
+  std::deque<std::size_t> granted_;
+  bool grants_ended_ = false;
+  int n_idle_ = 0, n_ended_ = 0;
   const Eigen::VectorXd& no_contact_reference_state(int muscle);
   std::array<std::once_flag, 2> reference_once_, free_reference_once_;
   std::array<Eigen::VectorXd, 2> reference_, free_reference_;
   std::mutex mutex_;
   std::condition_variable ready_;
+  std::condition_variable granted_ready_;  // wakes workers waiting for a grant
   std::vector<ColumnResult> finished_;
   std::exception_ptr error_;
   bool stop_ = false;
