@@ -3,12 +3,15 @@
 // record and refuse foreign jobs, --only-changed recomputes just the changed muscle.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
+#include <thread>
 
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
@@ -433,4 +436,51 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   const std::vector<ColumnResult> resumed = run(inner, {false, true, true, true});
   ASSERT_EQ(resumed.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(encode_column(resumed[k]), encode_column(retried[k + 1]));
+}
+
+// The dealing MPI ranks use (ColumnPool::Dealing::granted): workers solve exactly the
+// segments granted, in the order granted, and each column comes out bit-identical to the
+// same column solved by a pool that takes every segment in plan order.
+TEST_F(Tabulator, GrantedPoolSolvesOnlyTheGrantedSegmentsWithTheSameBits) {
+  TabulationJob job;
+  job.model = load_model_config(model_);
+  job.theta_deg = parse_axis("55:65:5", "theta");
+  job.alpha = parse_axis("0:0.2:0.1", "alpha");
+  const std::vector<SegmentWork> plan = plan_segments(job, job_columns(job));
+  ASSERT_EQ(plan.size(), 4u);  // each muscle: θ ≥ θ₀ and θ < θ₀
+
+  const auto drain = [](ColumnPool& pool, std::map<ColumnId, std::string>& out) {
+    for (int guard = 0; guard < 100000 && !pool.all_collected(); ++guard)
+      for (const ColumnResult& c : pool.collect(std::chrono::milliseconds(50)))
+        out[ColumnId{c.muscle, c.theta_index}] = encode_column(c);
+  };
+  std::map<ColumnId, std::string> every;
+  {
+    ColumnPool pool(job, plan, 1);
+    drain(pool, every);
+  }
+  ASSERT_EQ(every.size(), 2u * 3u);
+
+  std::map<ColumnId, std::string> granted;
+  const std::vector<std::size_t> order{3, 0, 2};  // segment 1 is never granted
+  {
+    ColumnPool pool(job, plan, 2, ColumnPool::Dealing::granted);
+    for (int guard = 0; guard < 2000 && !pool.wants_work(); ++guard) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(pool.wants_work()) << "no idle worker waits for work";
+    for (std::size_t index : order) pool.grant(index);  // more than the idle workers: queued
+    EXPECT_FALSE(pool.all_collected());  // grants not ended
+    pool.end_grants();
+    EXPECT_FALSE(pool.wants_work());
+    drain(pool, granted);
+    EXPECT_TRUE(pool.all_collected());
+  }
+  std::set<ColumnId> expected;
+  for (std::size_t index : order)
+    for (std::size_t k = 0; k < plan[index].segment.theta_indices.size(); ++k)
+      expected.insert(ColumnId{plan[index].segment.muscle, plan[index].segment.theta_indices[k]});
+  ASSERT_EQ(granted.size(), expected.size());
+  for (const auto& [id, bytes] : granted) {
+    EXPECT_TRUE(expected.count(id)) << "muscle " << id.muscle << " theta index " << id.theta_index << " was not granted";
+    EXPECT_EQ(bytes, every.at(id)) << "muscle " << id.muscle << " theta index " << id.theta_index;
+  }
 }
