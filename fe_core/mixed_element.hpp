@@ -42,7 +42,7 @@ ElementPointValues element_point_values(const MuscleLaw& law, const ElementTissu
 
 // Gauss point g of an element as the material sees it.
 inline TissuePoint tissue_point(const ElementTissue& tissue, int g) {
-  return TissuePoint{tissue.gamma_M, tissue.gamma_ST, tissue.fibre[g]};
+  return TissuePoint{tissue.gamma_M[g], tissue.gamma_ST[g], tissue.fibre[g]};
 }
 
 }  // namespace elbow::fe

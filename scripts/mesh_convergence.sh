@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Mesh-convergence study (issue 3): muscle forces at five reference states on the model's
-# default mesh and on one refinement, and their change. Along the length the cell count is
-# doubled; across, n becomes 2n - 1 (3 -> 5), because the fat between the heads and the
-# aponeurosis need an odd count (a plain doubling is refused by the configuration check).
+# default mesh and on one uniform refinement (every hexahedron split into eight: cells
+# [a, b, c] -> [2a, 2b, 2c]), and their change. A uniform refinement leaves the tissue where it
+# was only with `tissue_zones = "gauss-points"` (docs/calibration.md, session 8); a model whose
+# zones follow the element centres and that has fat or an aponeurosis is refused, since its
+# refined mesh would be a different body.
 # Usage: scripts/mesh_convergence.sh [MODEL.toml]   (needs a built elbow; minutes per refined state)
+#        STATES="biceps:70:0.8858 triceps:150:1" scripts/mesh_convergence.sh   (a subset)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 elbow="$root/build/apps/elbow"
@@ -16,11 +19,14 @@ import re, sys
 text = open(sys.argv[1]).read()
 def double(m):
     a, b, c = (int(v) for v in m.group(1).split(","))
-    return "cells = [%d, %d, %d]" % (2 * a - 1, 2 * b - 1, 2 * c)
-open(sys.argv[2], "w").write(re.sub(r"cells = \[([0-9, ]+)\]", double, text))
+    return "cells = [%d, %d, %d]" % (2 * a, 2 * b, 2 * c)
+n_cells = len(re.findall(r"^cells = ", text, re.M))
+if len(re.findall(r'^tissue_zones = "gauss-points"', text, re.M)) != n_cells:
+    sys.exit("mesh_convergence.sh: every muscle needs tissue_zones = \"gauss-points\" for a uniform refinement")
+open(sys.argv[2], "w").write(re.sub(r"^cells = \[([0-9, ]+)\]", double, text, flags=re.M))
 PY
 # The paper's reference state (both muscles) and the corners where contact matters.
-states="biceps:70:0.8858 triceps:70:0.29 biceps:10:1 triceps:150:1 triceps:118:0"
+states="${STATES:-biceps:70:0.8858 triceps:70:0.29 biceps:10:1 triceps:150:1 triceps:118:0}"
 printf "%-8s %6s %7s %14s %14s %9s %10s %10s\n" muscle theta alpha default_N refined_N change_% default_s refined_s
 for s in $states; do
   IFS=: read -r muscle theta alpha <<<"$s"

@@ -182,10 +182,17 @@ MuscleGeometry read_geometry(Section& s) {
   g.aponeurosis = s.boolean("aponeurosis");
   g.pennation_deg = s.number("pennation_deg", -45.0, 45.0);
   g.cells = s.cells("cells");
+  // Optional, so that model files (and tables' stored models) from before it still parse with
+  // their old meaning, canonical text and hash.
+  if (s.has("tissue_zones"))
+    g.tissue_zones = s.choice("tissue_zones", {"element-centres", "gauss-points"}) == "gauss-points"
+                         ? TissueZones::gauss_points
+                         : TissueZones::element_centres;
   s.finish();
   if (g.origin_tendon_fraction + g.insertion_tendon_fraction + 2 * g.transition_fraction >= 1.0)
     s.fail("transition_fraction", "tendon and transition zones leave no muscle belly");
-  if ((g.head_split_fraction > 0 || g.aponeurosis) && g.cells[0] % 2 == 0)
+  if (g.tissue_zones == TissueZones::element_centres && (g.head_split_fraction > 0 || g.aponeurosis) &&
+      g.cells[0] % 2 == 0)
     s.fail("cells", "heads with fat between them and the aponeurosis need an odd element count across");
   if ((g.insertion_mm - g.origin_mm).norm() < 10.0) s.fail("insertion_mm", "less than 10 mm from the origin");
   return g;

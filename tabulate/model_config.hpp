@@ -20,6 +20,12 @@ inline constexpr double kThetaMinDeg = 10.0, kThetaMaxDeg = 150.0;
 
 using Vec3 = Eigen::Vector3d;
 
+// Where the tissue zones (γ^M, γ^ST, aponeurosis, pennation side) are evaluated.
+enum class TissueZones {
+  element_centres,  // each element takes the zone at its centre: the zones move with the mesh (files before session 8)
+  gauss_points,     // zones are fixed regions of the body's own coordinates, evaluated per Gauss point
+};
+
 struct MuscleGeometry {
   Vec3 origin_mm;            // centre of the origin area (fixed to the humerus / scapula)
   Vec3 insertion_mm;         // centre of the insertion area at θ₀ (moves with the forearm)
@@ -33,6 +39,7 @@ struct MuscleGeometry {
   bool aponeurosis;                  // central row of elements along the length has γ^M = 0.99
   double pennation_deg;              // fibres rotated +/− this on the medial / lateral side
   std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
+  TissueZones tissue_zones = TissueZones::element_centres;  // optional key; absent: element centres
 };
 
 // A cylinder fixed to the humerus with its axis parallel to the hinge axis e_x.

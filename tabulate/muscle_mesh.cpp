@@ -15,6 +15,49 @@ double smoothstep(double a, double b, double s) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+// The tissue of one point, and the side of the pennation plane its fibres lean to.
+struct PointZone {
+  double gamma_M = 1.0;
+  int gamma_ST = 0;
+  double gamma_M_fibre = 1.0;  // γ^M of the zone along the length, which scales the pennation angle
+  double pennation_side = 0.0;  // +1 medial, −1 lateral, 0 on the central band
+};
+
+// Files before session 8: the zones are sampled at the element's centre and follow the mesh:
+// the fat and the aponeurosis are its central column / row of elements, whatever their width.
+PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre, int n1, int n2, int mid1, int mid2) {
+  PointZone z;
+  z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s_centre);
+  const bool centre_column = n1 % 2 == 1 && e1 == mid1;
+  if (centre_column && s_centre < g.head_split_fraction) {
+    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
+    z.gamma_M = 1.0;
+  } else if (g.aponeurosis && centre_column && (n2 % 2 == 0 || e2 == mid2)) {
+    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
+  }
+  z.pennation_side = e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0);
+  return z;
+}
+
+// The zones as regions of the body's logical coordinates (r1 medial–lateral, r2 depth, s along,
+// each in [0, 1]), so that they stay put under refinement: the fat between the proximal heads
+// and the aponeurosis are the central third across (the central element of the default 3-cell
+// section, MODEL.md §6), and γ^M follows its smooth ramp along s.
+PointZone zone_at(const MuscleGeometry& g, double r1, double r2, double s) {
+  constexpr double third = 1.0 / 3.0;
+  PointZone z;
+  z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s);
+  const bool centre_band = std::abs(r1 - 0.5) < 0.5 * third;
+  if (centre_band && s < g.head_split_fraction) {
+    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
+    z.gamma_M = 1.0;
+  } else if (g.aponeurosis && centre_band && std::abs(r2 - 0.5) < 0.5 * third) {
+    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
+  }
+  z.pennation_side = centre_band ? 0.0 : (r1 < 0.5 ? 1.0 : -1.0);
+  return z;
+}
+
 }  // namespace
 
 Vec3 muscle_centreline(const MuscleGeometry& g, double s) {
@@ -47,31 +90,31 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
   const int mid1 = n1 / 2, mid2 = n2 / 2;
   const fe::GaussRule27& rule = fe::gauss_rule27();
   const double pennation = g.pennation_deg * M_PI / 180.0;
-  for (int e3 = 0; e3 < n3; ++e3) {
-    const double s_centre = (e3 + 0.5) / n3;
-    const double gamma_M = muscle_fraction_at(g, s_centre);
+  const bool per_point = g.tissue_zones == TissueZones::gauss_points;
+  for (int e3 = 0; e3 < n3; ++e3)
     for (int e2 = 0; e2 < n2; ++e2)
       for (int e1 = 0; e1 < n1; ++e1) {
         fe::ElementTissue& t = mesh.tissue[mesh.element(e1, e2, e3)];
-        t.gamma_M = gamma_M;
-        t.gamma_ST = 0;
-        const bool centre_column = n1 % 2 == 1 && e1 == mid1;
-        if (centre_column && s_centre < g.head_split_fraction) {
-          t.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
-          t.gamma_M = 1.0;
-        } else if (g.aponeurosis && centre_column && (n2 % 2 == 0 || e2 == mid2)) {
-          t.gamma_M = std::min(gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
-        }
-        // Bipennate fibres: rotate the axial fibre about the local depth direction,
-        // + on the medial side (smaller x), − on the lateral side. Pennation is a property
-        // of the muscle fibres (MODEL.md §6); the tendons' collagen runs along the axis, so
-        // the angle fades with γ^M (inclined tendon fibres would let the tendon stretch by
-        // shearing its soft matrix).
-        const double angle =
-            (e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0)) * pennation * gamma_M;
-        if (angle == 0.0) continue;
         const fe::Mat27x3 Xe = mesh.element_coordinates(mesh.element(e1, e2, e3));
         for (int q = 0; q < fe::n_gauss_points; ++q) {
+          PointZone z;
+          if (per_point) {
+            // Logical coordinates of the point: the swept map puts the nodes at uniform logical
+            // positions, and Q2 reproduces a linear field, so this is exact.
+            const Vec3& xi = rule.xi[q];
+            z = zone_at(g, (e1 + 0.5 * (1 + xi[0])) / n1, (e2 + 0.5 * (1 + xi[1])) / n2,
+                        (e3 + 0.5 * (1 + xi[2])) / n3);
+          } else {
+            z = element_zone(g, e1, e2, (e3 + 0.5) / n3, n1, n2, mid1, mid2);
+          }
+          t.gamma_M[q] = z.gamma_M;
+          t.gamma_ST[q] = z.gamma_ST;
+          // Bipennate fibres: rotate the axial fibre about the local depth direction.
+          // Pennation is a property of the muscle fibres (MODEL.md §6); the tendons' collagen
+          // runs along the axis, so the angle fades with γ^M (inclined tendon fibres would let
+          // the tendon stretch by shearing its soft matrix).
+          const double angle = z.pennation_side * pennation * z.gamma_M_fibre;
+          if (angle == 0.0) continue;
           const Eigen::Matrix3d J0 = Xe.transpose() * rule.dN_dxi[q];
           const Vec3 a = t.fibre[q];
           Vec3 depth = J0.col(1) - J0.col(1).dot(a) * a;
@@ -79,7 +122,6 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
           t.fibre[q] = Eigen::AngleAxisd(angle, depth) * a;
         }
       }
-  }
   out.origin_nodes = mesh.face_nodes(fe::GridFace::zeta_min);
   out.insertion_nodes = mesh.face_nodes(fe::GridFace::zeta_max);
   return out;

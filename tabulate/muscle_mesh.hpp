@@ -3,6 +3,7 @@
 // from the origin area to the insertion area at θ₀, with tendon → transition → muscle
 // zones (γ^M), fat between proximal heads (γ^ST = 1), an optional aponeurosis row
 // (γ^M = 0.99) and fibres along the axis, rotated ± the pennation angle either side of it.
+// The zones are sampled per element or per Gauss point (MuscleGeometry::tissue_zones).
 #include <vector>
 
 #include "fe_core/mesh.hpp"

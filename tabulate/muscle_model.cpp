@@ -157,8 +157,9 @@ MuscleState MuscleModel::measure(MuscleState st) const {
     fe::Mat27x3 x;
     for (int a = 0; a < fe::n_hex27_nodes; ++a) x.row(a) = s.node_position(mesh.elements[e][a]).transpose();
     const fe::ElementPointValues v = fe::element_point_values(s.law(), mesh.tissue[e], mesh.element_coordinates(e), x);
-    const bool muscle = mesh.tissue[e].gamma_M == 1.0 && mesh.tissue[e].gamma_ST == 0;
+    const fe::ElementTissue& t = mesh.tissue[e];
     for (int q = 0; q < fe::n_gauss_points; ++q) {
+      const bool muscle = t.gamma_M[q] == 1.0 && t.gamma_ST[q] == 0;
       st.fibre_stretch[std::size_t(e) * fe::n_gauss_points + q] = float(v.fibre_stretch[q]);
       sum_all += v.fibre_stretch[q] * v.dV[q];
       vol_all += v.dV[q];

@@ -77,8 +77,9 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
     for (int e = 0; e < n_el; ++e) out << value(e) << '\n';
     out << "</DataArray>\n";
   };
-  cell_scalar("gamma_M", [&](int e) { return mesh.tissue[e].gamma_M; });
-  cell_scalar("gamma_ST", [&](int e) { return double(mesh.tissue[e].gamma_ST); });
+  // Tissue is per Gauss point; a cell shows its centre point's (as for the fibre direction below).
+  cell_scalar("gamma_M", [&](int e) { return mesh.tissue[e].gamma_M[13]; });
+  cell_scalar("gamma_ST", [&](int e) { return double(mesh.tissue[e].gamma_ST[13]); });
   if (fields.fibre_stretch.size() == std::size_t(n_el) * 27) {
     const auto stat = [&](int e, int which) {
       double lo = 1e300, hi = -1e300, sum = 0;

@@ -28,7 +28,7 @@ Mesh muscle_body() {
   for (int e3 = 0; e3 < 16; ++e3) {
     const double g = e3 < 2 || e3 > 13 ? 0.0 : (e3 < 4 || e3 > 11 ? 0.5 : 1.0);
     for (int e2 = 0; e2 < 3; ++e2)
-      for (int e1 = 0; e1 < 3; ++e1) mesh.tissue[mesh.element(e1, e2, e3)].gamma_M = g;
+      for (int e1 = 0; e1 < 3; ++e1) mesh.tissue[mesh.element(e1, e2, e3)].set_uniform(g, 0);
   }
   return mesh;
 }

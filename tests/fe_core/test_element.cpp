@@ -85,8 +85,7 @@ void check_element_tangent(const ElementCase& c, unsigned seed) {
   params.lambda_pre_M = c.lambda_pre;
   const MuscleLaw law(params, c.alpha);
   ElementTissue tissue;
-  tissue.gamma_M = c.gamma_M;
-  tissue.gamma_ST = c.gamma_ST;
+  tissue.set_uniform(c.gamma_M, c.gamma_ST);
   std::normal_distribution<double> n(0.0, 1.0);
   for (auto& a : tissue.fibre) a = Vec3(n(rng), n(rng), n(rng)).normalized();
 

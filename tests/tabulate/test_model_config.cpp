@@ -55,7 +55,7 @@ TEST(ModelConfig, EveryErrorClassNamesTheKey) {
   EXPECT_NE(error_for("forearm_length_mm = 282.5[^\n]*\n", "").find("key 'forearm_length_mm': missing"), std::string::npos);
   EXPECT_NE(error_for("enabled = true", "enabled = 3").find("key 'enabled': expected true or false"), std::string::npos);
   EXPECT_NE(error_for("c4_M = 42.6", "c4_M = -1.0").find("[biceps.material] key 'c4_M'"), std::string::npos);
-  EXPECT_NE(error_for("cells = \\[3, 3, 16\\]", "cells = [2, 3, 16]").find("key 'cells'"), std::string::npos);
+  EXPECT_NE(error_for("cells = \\[3, 3, 16\\]", "cells = [0, 3, 16]").find("key 'cells'"), std::string::npos);
   EXPECT_NE(error_for("lever_arm_source = \"paper-polynomial\"", "lever_arm_source = \"guess\"").find("must be one of"),
             std::string::npos);
   EXPECT_NE(error_for("\\[solver\\]", "[solvers]").find("unknown table [solvers]"), std::string::npos);
@@ -78,4 +78,26 @@ TEST(ModelConfig, ContactOnsetIsOptionalAndChecked) {
   EXPECT_NE(old.sha256, shipped.sha256);
   EXPECT_NE(error_for("onset_mm = [0-9.]+", "onset_mm = -0.1").find("[contact] key 'onset_mm'"), std::string::npos);
   EXPECT_NE(error_for("onset_mm = [0-9.]+", "onset_mm = 2.0").find("key 'onset_mm'"), std::string::npos);
+}
+
+TEST(ModelConfig, TissueZonesAreOptionalAndChecked) {
+  const LoadedModel shipped = parse_model_config(default_text(), "a.toml");
+  EXPECT_EQ(shipped.config.biceps.geometry.tissue_zones, TissueZones::gauss_points);
+  EXPECT_EQ(shipped.config.triceps.geometry.tissue_zones, TissueZones::gauss_points);
+  // Files from before the key (and the models stored in older tables) keep their meaning:
+  // zones at the element centres, a different model with a different hash.
+  const std::string without = std::regex_replace(default_text(), std::regex("tissue_zones = [^\n]*\n"), "");
+  ASSERT_NE(without, default_text());
+  const LoadedModel old = parse_model_config(without, "b.toml");
+  EXPECT_EQ(old.config.biceps.geometry.tissue_zones, TissueZones::element_centres);
+  EXPECT_EQ(old.config.triceps.geometry.tissue_zones, TissueZones::element_centres);
+  EXPECT_NE(old.sha256, shipped.sha256);
+  EXPECT_NE(error_for("tissue_zones = \"gauss-points\"", "tissue_zones = \"nodes\"").find("[biceps.geometry] key 'tissue_zones'"),
+            std::string::npos);
+  // Zones per Gauss point allow any cell count; zones per element need the odd count that
+  // gives the fat and the aponeurosis a central element.
+  const std::string even = std::regex_replace(default_text(), std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  EXPECT_EQ(elbow::model::testing::parse_error(even), "");
+  const std::string even_old = std::regex_replace(without, std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  EXPECT_NE(elbow::model::testing::parse_error(even_old).find("need an odd element count"), std::string::npos);
 }

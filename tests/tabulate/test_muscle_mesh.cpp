@@ -1,0 +1,129 @@
+// Tissue zones of the parametric muscles (tabulate/muscle_mesh.cpp). Per Gauss point they are
+// regions of the body's own coordinates, so a uniform refinement leaves the tissue where it was;
+// per element (files before session 8) they follow the mesh.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fe_core/hex27.hpp"
+#include "tabulate/model_config.hpp"
+#include "tabulate/muscle_mesh.hpp"
+
+using namespace elbow;
+using namespace elbow::model;
+
+namespace {
+
+struct ZoneVolumes {
+  double total_mm3 = 0, fat_mm3 = 0, aponeurosis_mm3 = 0;
+  double muscle_mm3 = 0;  // ∫ γ^M dV outside the fat
+};
+
+ZoneVolumes zone_volumes(const MuscleGeometry& g) {
+  const MuscleMesh m = build_muscle_mesh(g);
+  const fe::GaussRule27& rule = fe::gauss_rule27();
+  ZoneVolumes v;
+  for (int e = 0; e < m.mesh.n_elements(); ++e) {
+    const fe::Mat27x3 Xe = m.mesh.element_coordinates(e);
+    const fe::ElementTissue& t = m.mesh.tissue[e];
+    for (int q = 0; q < fe::n_gauss_points; ++q) {
+      const double dV = (Xe.transpose() * rule.dN_dxi[q]).determinant() * rule.weight[q];
+      v.total_mm3 += dV;
+      if (t.gamma_ST[q] == 1) {
+        v.fat_mm3 += dV;
+        continue;
+      }
+      v.muscle_mm3 += t.gamma_M[q] * dV;
+      if (t.gamma_M[q] == 0.99) v.aponeurosis_mm3 += dV;
+    }
+  }
+  return v;
+}
+
+MuscleGeometry with_cells(MuscleGeometry g, std::array<int, 3> cells, TissueZones zones) {
+  g.cells = cells;
+  g.tissue_zones = zones;
+  return g;
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+}  // namespace
+
+TEST(MuscleMesh, GaussPointZonesStayPutUnderUniformRefinement) {
+  const ModelConfig c = load_model_config(default_model_path()).config;
+  for (const MuscleConfig* m : {&c.biceps, &c.triceps}) {
+    MuscleGeometry g = m->geometry;
+    ASSERT_EQ(g.cells, (std::array<int, 3>{3, 3, 16}));
+    // Without tendons γ^M is 1 along the whole body, so the aponeurosis (γ^M = 0.99) is exactly
+    // its band across and not also where a ramp happens to pass 0.99 between Gauss points.
+    g.origin_tendon_fraction = g.insertion_tendon_fraction = g.transition_fraction = 0.0;
+    const ZoneVolumes v1 = zone_volumes(with_cells(g, {3, 3, 16}, TissueZones::gauss_points));
+    ASSERT_GT(v1.fat_mm3, 0.0);
+    if (g.aponeurosis) ASSERT_GT(v1.aponeurosis_mm3, 0.0);
+    for (const std::array<int, 3> cells : {std::array<int, 3>{6, 6, 32}, std::array<int, 3>{9, 9, 48}}) {
+      const ZoneVolumes v = zone_volumes(with_cells(g, cells, TissueZones::gauss_points));
+      SCOPED_TRACE(cells[0]);
+      // What changes is only how well the Q2 mesh follows the swept surface: the 3-cell mesh
+      // has 0.3 % (6 cells) and 0.4 % (9 cells) less volume; fat 0.03 %, aponeurosis 0.4–0.5 %.
+      EXPECT_LT(rel(v.total_mm3, v1.total_mm3), 1e-2);
+      EXPECT_LT(rel(v.fat_mm3, v1.fat_mm3), 1e-2);
+      EXPECT_LT(rel(v.muscle_mm3, v1.muscle_mm3), 1e-2);
+      if (g.aponeurosis) EXPECT_LT(rel(v.aponeurosis_mm3, v1.aponeurosis_mm3), 1e-2);
+    }
+    // Zones per element make the central column 1/3 of the width on 3 cells and 1/5 on 5:
+    // the refined mesh is another body, which is what the per-point zones remove.
+    const ZoneVolumes e3 = zone_volumes(with_cells(g, {3, 3, 16}, TissueZones::element_centres));
+    const ZoneVolumes e5 = zone_volumes(with_cells(g, {5, 5, 32}, TissueZones::element_centres));
+    EXPECT_GT(rel(e5.fat_mm3, e3.fat_mm3), 0.2);
+  }
+}
+
+TEST(MuscleMesh, OnTheDefaultMeshBothZoneRulesPutFatAponeurosisAndPennationInTheSameElements) {
+  const ModelConfig c = load_model_config(default_model_path()).config;
+  for (const MuscleConfig* m : {&c.biceps, &c.triceps}) {
+    MuscleGeometry g = m->geometry;
+    g.pennation_deg = 15.0;  // MODEL.md §6's bipennate fibres, so that the sides are checked too
+    // The shipped head splits end on an element face (4/16, 5/16), where both rules agree.
+    const MuscleMesh a = build_muscle_mesh(with_cells(g, g.cells, TissueZones::gauss_points));
+    const MuscleMesh b = build_muscle_mesh(with_cells(g, g.cells, TissueZones::element_centres));
+    int n_fat = 0, n_apo = 0, n_pennate = 0;
+    const fe::GaussRule27& rule = fe::gauss_rule27();
+    for (int e = 0; e < a.mesh.n_elements(); ++e)
+      for (int q = 0; q < fe::n_gauss_points; ++q) {
+        const fe::Vec3 axial = (a.mesh.element_coordinates(e).transpose() * rule.dN_dxi[q]).col(2).normalized();
+        const fe::ElementTissue &ta = a.mesh.tissue[e], &tb = b.mesh.tissue[e];
+        ASSERT_EQ(ta.gamma_ST[q], tb.gamma_ST[q]) << "element " << e << " point " << q;
+        n_fat += ta.gamma_ST[q];
+        // Where γ^M is at least 0.99 both ways (the belly; the element rule samples the ramps
+        // at the centre, the point rule at the point), the aponeurosis cap and the fibres agree.
+        if (ta.gamma_ST[q] == 0 && ta.gamma_M[q] >= 0.99 && tb.gamma_M[q] >= 0.99) {
+          ASSERT_EQ(ta.gamma_M[q] == 0.99, tb.gamma_M[q] == 0.99) << "element " << e << " point " << q;
+          n_apo += ta.gamma_M[q] == 0.99;
+          if (ta.gamma_M[q] == 1.0 && tb.gamma_M[q] == 1.0) {
+            ASSERT_LT((ta.fibre[q] - tb.fibre[q]).norm(), 1e-12) << "element " << e << " point " << q;
+            n_pennate += (ta.fibre[q] - axial).norm() > 0.1;  // 15° off the axis: |Δ| = 0.26
+          }
+        }
+      }
+    EXPECT_GT(n_fat, 0);
+    if (g.aponeurosis) EXPECT_GT(n_apo, 0);
+    EXPECT_GT(n_pennate, 0);
+  }
+}
+
+TEST(MuscleMesh, GammaMFollowsTheSmoothRampAtEveryGaussPoint) {
+  const ModelConfig c = load_model_config(default_model_path()).config;
+  const MuscleGeometry g = with_cells(c.biceps.geometry, {3, 3, 16}, TissueZones::gauss_points);
+  const MuscleMesh m = build_muscle_mesh(g);
+  const fe::GaussRule27& rule = fe::gauss_rule27();
+  int n_ramp = 0;
+  for (int e3 = 0; e3 < 16; ++e3)
+    for (int q = 0; q < fe::n_gauss_points; ++q) {
+      const double s = (e3 + 0.5 * (1 + rule.xi[q][2])) / 16;
+      const fe::ElementTissue& t = m.mesh.tissue[m.mesh.element(0, 0, e3)];  // a corner column: no fat
+      ASSERT_DOUBLE_EQ(t.gamma_M[q], muscle_fraction_at(g, s));
+      n_ramp += t.gamma_M[q] > 0 && t.gamma_M[q] < 1;
+    }
+  EXPECT_GT(n_ramp, 0);  // the transition zones are resolved inside elements, not as steps
+}
