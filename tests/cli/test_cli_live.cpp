@@ -46,10 +46,21 @@ const std::string& paper_table() {
 }
 
 // The shipped model on a coarse mesh (each FE solve a fraction of a second).
+// The shipped model on a coarse mesh and without contact. These tests compare equilibria
+// reached along different paths (cold at 60°, or by secant steps from elsewhere) to 1e-4°.
+// With penalty contact the coarse triceps has neighbouring equilibria near 60° whose forces
+// differ by about 0.2 N (5 N·mm, 0.02°) depending on the path (docs/calibration.md, session 8),
+// which is a property of the contact model, not of the live solve these tests are about.
 const std::string& coarse_model() {
-  static const std::string path = write_file(
-      "coarse.toml", std::regex_replace(elbow::cli_test::slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml"),
-                                        std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]"));
+  static const std::string path = [] {
+    std::string text = elbow::cli_test::slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
+    text = std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
+    const std::string contact_on = "[contact]\nenabled = true";
+    const std::size_t at = text.find(contact_on);
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) text.replace(at, contact_on.size(), "[contact]\nenabled = false");
+    return write_file("coarse.toml", text);
+  }();
   return path;
 }
 
@@ -180,7 +191,12 @@ TEST(CliLive, LiveSeriesAndInverseStartFromTheTable) {
   ASSERT_EQ(i.code, 0) << i.err;
   const json ji = json::parse(i.out);
   EXPECT_NEAR(ji["alpha"].get<double>(), 0.3, 1e-5);
-  EXPECT_LE(ji["fe_solves"].get<int>(), ji["iterations"].get<int>() + 1);
+  // The biceps once, the triceps once per secant iterate, and once more for the secant's second
+  // start (eq. 33) when the table's prediction did not converge (with this model's F the paper's
+  // table has no α_T for the query).
+  ASSERT_TRUE(ji.contains("prediction"));
+  const int extra_start = ji["prediction"]["converged"].get<bool>() ? 0 : 1;
+  EXPECT_LE(ji["fe_solves"].get<int>(), ji["iterations"].get<int>() + 1 + extra_start);
 }
 
 TEST(CliLive, CompareShowsPaperTableAndLiveSideBySide) {
