@@ -36,7 +36,7 @@ struct MuscleGeometry {
   double insertion_tendon_fraction;  // ... at the insertion
   double transition_fraction;        // γ^M ramps 0 → 1 over this share next to each tendon
   double head_split_fraction;        // proximal share split into two heads with fat between (0: none)
-  bool aponeurosis;                  // central row of elements along the length has γ^M = 0.99
+  bool aponeurosis;                  // central third of the section along the belly has γ^M = 0.99 (MODEL.md §6)
   double pennation_deg;              // fibres rotated +/− this on the medial / lateral side
   std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
   TissueZones tissue_zones = TissueZones::element_centres;  // optional key; absent: element centres

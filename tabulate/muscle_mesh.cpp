@@ -25,7 +25,8 @@ struct PointZone {
 
 // Files before session 8: the zones are sampled at the element's centre and follow the mesh:
 // the fat and the aponeurosis are its central column / row of elements, whatever their width.
-PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre, int n1, int n2, int mid1, int mid2) {
+PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre) {
+  const int n1 = g.cells[0], n2 = g.cells[1], mid1 = n1 / 2, mid2 = n2 / 2;
   PointZone z;
   z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s_centre);
   const bool centre_column = n1 % 2 == 1 && e1 == mid1;
@@ -87,7 +88,6 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
   fe::Mesh& mesh = out.mesh;
 
   const int n1 = g.cells[0], n2 = g.cells[1], n3 = g.cells[2];
-  const int mid1 = n1 / 2, mid2 = n2 / 2;
   const fe::GaussRule27& rule = fe::gauss_rule27();
   const double pennation = g.pennation_deg * M_PI / 180.0;
   const bool per_point = g.tissue_zones == TissueZones::gauss_points;
@@ -96,17 +96,14 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
       for (int e1 = 0; e1 < n1; ++e1) {
         fe::ElementTissue& t = mesh.tissue[mesh.element(e1, e2, e3)];
         const fe::Mat27x3 Xe = mesh.element_coordinates(mesh.element(e1, e2, e3));
+        const PointZone element = per_point ? PointZone{} : element_zone(g, e1, e2, (e3 + 0.5) / n3);
         for (int q = 0; q < fe::n_gauss_points; ++q) {
-          PointZone z;
-          if (per_point) {
-            // Logical coordinates of the point: the swept map puts the nodes at uniform logical
-            // positions, and Q2 reproduces a linear field, so this is exact.
-            const Vec3& xi = rule.xi[q];
-            z = zone_at(g, (e1 + 0.5 * (1 + xi[0])) / n1, (e2 + 0.5 * (1 + xi[1])) / n2,
-                        (e3 + 0.5 * (1 + xi[2])) / n3);
-          } else {
-            z = element_zone(g, e1, e2, (e3 + 0.5) / n3, n1, n2, mid1, mid2);
-          }
+          // Logical coordinates of the point: the swept map puts the nodes at uniform logical
+          // positions, and Q2 reproduces a linear field, so this is exact.
+          const Vec3& xi = rule.xi[q];
+          const PointZone z = per_point ? zone_at(g, (e1 + 0.5 * (1 + xi[0])) / n1, (e2 + 0.5 * (1 + xi[1])) / n2,
+                                                  (e3 + 0.5 * (1 + xi[2])) / n3)
+                                        : element;
           t.gamma_M[q] = z.gamma_M;
           t.gamma_ST[q] = z.gamma_ST;
           // Bipennate fibres: rotate the axial fibre about the local depth direction.

@@ -60,7 +60,9 @@ TEST(MuscleMesh, GaussPointZonesStayPutUnderUniformRefinement) {
     g.origin_tendon_fraction = g.insertion_tendon_fraction = g.transition_fraction = 0.0;
     const ZoneVolumes v1 = zone_volumes(with_cells(g, {3, 3, 16}, TissueZones::gauss_points));
     ASSERT_GT(v1.fat_mm3, 0.0);
-    if (g.aponeurosis) ASSERT_GT(v1.aponeurosis_mm3, 0.0);
+    if (g.aponeurosis) {
+      ASSERT_GT(v1.aponeurosis_mm3, 0.0);
+    }
     for (const std::array<int, 3> cells : {std::array<int, 3>{6, 6, 32}, std::array<int, 3>{9, 9, 48}}) {
       const ZoneVolumes v = zone_volumes(with_cells(g, cells, TissueZones::gauss_points));
       SCOPED_TRACE(cells[0]);
@@ -69,7 +71,9 @@ TEST(MuscleMesh, GaussPointZonesStayPutUnderUniformRefinement) {
       EXPECT_LT(rel(v.total_mm3, v1.total_mm3), 1e-2);
       EXPECT_LT(rel(v.fat_mm3, v1.fat_mm3), 1e-2);
       EXPECT_LT(rel(v.muscle_mm3, v1.muscle_mm3), 1e-2);
-      if (g.aponeurosis) EXPECT_LT(rel(v.aponeurosis_mm3, v1.aponeurosis_mm3), 1e-2);
+      if (g.aponeurosis) {
+        EXPECT_LT(rel(v.aponeurosis_mm3, v1.aponeurosis_mm3), 1e-2);
+      }
     }
     // Zones per element make the central column 1/3 of the width on 3 cells and 1/5 on 5:
     // the refined mesh is another body, which is what the per-point zones remove.
@@ -107,7 +111,9 @@ TEST(MuscleMesh, OnTheDefaultMeshBothZoneRulesPutFatAponeurosisAndPennationInThe
         }
       }
     EXPECT_GT(n_fat, 0);
-    if (g.aponeurosis) EXPECT_GT(n_apo, 0);
+    if (g.aponeurosis) {
+      EXPECT_GT(n_apo, 0);
+    }
     EXPECT_GT(n_pennate, 0);
   }
 }
