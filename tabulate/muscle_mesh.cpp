@@ -23,21 +23,28 @@ struct PointZone {
   double pennation_side = 0.0;  // +1 medial, −1 lateral, 0 on the central band
 };
 
+// The tissue of a point at s along the body, given whether it lies in the central band across
+// (where the fat between the proximal heads is) and in the aponeurosis row within it.
+PointZone zone_of(const MuscleGeometry& g, double s, bool centre_band, bool aponeurosis_row, double pennation_side) {
+  PointZone z;
+  z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s);
+  if (centre_band && s < g.head_split_fraction) {
+    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
+    z.gamma_M = 1.0;
+  } else if (g.aponeurosis && aponeurosis_row) {
+    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
+  }
+  z.pennation_side = pennation_side;
+  return z;
+}
+
 // Files before session 8: the zones are sampled at the element's centre and follow the mesh:
 // the fat and the aponeurosis are its central column / row of elements, whatever their width.
 PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre) {
   const int n1 = g.cells[0], n2 = g.cells[1], mid1 = n1 / 2, mid2 = n2 / 2;
-  PointZone z;
-  z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s_centre);
   const bool centre_column = n1 % 2 == 1 && e1 == mid1;
-  if (centre_column && s_centre < g.head_split_fraction) {
-    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
-    z.gamma_M = 1.0;
-  } else if (g.aponeurosis && centre_column && (n2 % 2 == 0 || e2 == mid2)) {
-    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
-  }
-  z.pennation_side = e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0);
-  return z;
+  return zone_of(g, s_centre, centre_column, centre_column && (n2 % 2 == 0 || e2 == mid2),
+                 e1 < mid1 ? 1.0 : (e1 > mid1 || n1 % 2 == 0 ? -1.0 : 0.0));
 }
 
 // The zones as regions of the body's logical coordinates (r1 medial–lateral, r2 depth, s along,
@@ -46,17 +53,9 @@ PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre)
 // section, MODEL.md §6), and γ^M follows its smooth ramp along s.
 PointZone zone_at(const MuscleGeometry& g, double r1, double r2, double s) {
   constexpr double third = 1.0 / 3.0;
-  PointZone z;
-  z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s);
   const bool centre_band = std::abs(r1 - 0.5) < 0.5 * third;
-  if (centre_band && s < g.head_split_fraction) {
-    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
-    z.gamma_M = 1.0;
-  } else if (g.aponeurosis && centre_band && std::abs(r2 - 0.5) < 0.5 * third) {
-    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
-  }
-  z.pennation_side = centre_band ? 0.0 : (r1 < 0.5 ? 1.0 : -1.0);
-  return z;
+  return zone_of(g, s, centre_band, centre_band && std::abs(r2 - 0.5) < 0.5 * third,
+                 centre_band ? 0.0 : (r1 < 0.5 ? 1.0 : -1.0));
 }
 
 }  // namespace

@@ -45,8 +45,7 @@ const std::string& paper_table() {
   return path;
 }
 
-// The shipped model on a coarse mesh (each FE solve a fraction of a second).
-// The shipped model on a coarse mesh and without contact. These tests compare equilibria
+// The shipped model on a coarse mesh (each FE solve a fraction of a second) and without contact. These tests compare equilibria
 // reached along different paths (cold at 60°, or by secant steps from elsewhere) to 1e-4°.
 // With penalty contact the coarse triceps has neighbouring equilibria near 60° whose forces
 // differ by about 0.2 N (5 N·mm, 0.02°) depending on the path (docs/calibration.md, session 8),
