@@ -28,6 +28,7 @@ struct CalibrateOptions {
   std::string paper = ELBOW_PAPER_TABLES;
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
+  double reference_weight = model::CalibrationOptions{}.reference_weight;
   bool max_evaluations_given = false;  // --lever-arms keeps its own default (LeverArmFitOptions) unless given
   std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
   std::string table;  // --check against a tabulated table instead of new solves
@@ -163,6 +164,11 @@ nlohmann::json comparison_json(const model::Comparison& c, const std::string& mu
           {"points", pts}};
 }
 
+nlohmann::json reference_json(const model::ComparisonPoint& p) {
+  return {{"theta_deg", p.theta_deg}, {"alpha", p.alpha},      {"paper_N", p.paper_N},
+          {"model_N", p.model_N},     {"converged", p.converged}, {"relative_error", p.relative_error()}};
+}
+
 void print_comparison(const std::string& muscle, const model::Comparison& c) {
   std::printf("%s: %zu points, RMS relative deviation %.1f %%, max %.1f %%, %d not converged, %.0f s\n", muscle.c_str(),
               c.points.size(), 100 * c.rms_relative, 100 * c.max_relative, c.n_failed, c.wall_s);
@@ -184,6 +190,10 @@ void register_calibrate_command(CLI::App& app) {
                                           "NLopt objective evaluations per muscle (--lever-arms: per NLopt run, default " +
                                               std::to_string(model::LeverArmFitOptions{}.max_evaluations) + ")")
                               ->capture_default_str();
+  CLI::Option* ref_weight =
+      cmd->add_option("--reference-weight", opt->reference_weight,
+                      "weight of the reference state (MODEL.md §8, theta 70 deg) in the fit's objective; 0 drops it")
+          ->capture_default_str();
   cmd->add_flag("--write", opt->write, "write the calibrated values into the model file");
   cmd->add_flag("--check", opt->check, "only compare the current model with the paper on the --theta x --alpha grid");
   cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
@@ -194,12 +204,16 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--cylinder-only", opt->cylinder_only, "--lever-arms: fit the wrap cylinder without via points");
   cmd->add_option("--starts", opt->starts, "--lever-arms: NLopt starting points per muscle")->capture_default_str();
   cmd->add_flag("--json", opt->json, "print JSON");
-  cmd->callback([opt, max_eval] {
+  cmd->callback([opt, max_eval, ref_weight] {
     opt->max_evaluations_given = max_eval->count() > 0;
     if (!opt->table.empty() && !opt->check) throw InputError("--table needs --check");
     for (const auto& m : opt->muscles)
       if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
     if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
+    if (!(opt->reference_weight >= 0.0) || !std::isfinite(opt->reference_weight))
+      throw InputError("--reference-weight must be a finite number >= 0");
+    if (ref_weight->count() > 0 && (opt->check || opt->lever_arms))
+      throw InputError("--reference-weight applies to the force fit only, not to --check or --lever-arms");
     if ((opt->cylinder_only || opt->starts != model::LeverArmFitOptions{}.starts) && !opt->lever_arms)
       throw InputError("--cylinder-only and --starts need --lever-arms");
     if (opt->lever_arms && (opt->check || !opt->table.empty())) throw InputError("--lever-arms cannot be combined with --check");
@@ -245,6 +259,7 @@ void register_calibrate_command(CLI::App& app) {
     }
     model::CalibrationOptions co;
     co.max_evaluations = opt->max_evaluations;
+    co.reference_weight = opt->reference_weight;
     std::vector<model::CalibrationResult> results(n);
     run_per_muscle(n, [&](std::size_t i) { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
     std::string text = loaded.text;
@@ -256,12 +271,19 @@ void register_calibrate_command(CLI::App& app) {
         out[opt->muscles[i]] = {{"lambda_pre", r.best.lambda_pre}, {"section_scale", r.best.section_scale},
                                 {"tendon_scale", r.best.tendon_scale}, {"objective", r.objective},
                                 {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
+                                {"reference_weight", co.reference_weight},
                                 {"fit", comparison_json(r.fit, opt->muscles[i])}};
+        if (!r.reference.points.empty()) out[opt->muscles[i]]["reference"] = reference_json(r.reference.points[0]);
       } else {
         std::printf("%s: lambda_pre %.4f, section scale %.4f, tendon scale %.4f; objective %.4g after %d evaluations (%s)\n",
                     opt->muscles[i].c_str(), r.best.lambda_pre, r.best.section_scale, r.best.tendon_scale, r.objective,
                     r.n_evaluations, r.status.c_str());
         print_comparison(opt->muscles[i], r.fit);
+        if (!r.reference.points.empty()) {
+          const model::ComparisonPoint& p = r.reference.points[0];
+          std::printf("  reference state (theta %g deg, alpha %g): model %.1f N, paper %.1f N (%+.1f %%)\n", p.theta_deg,
+                      p.alpha, p.model_N, p.paper_N, 100 * p.relative_error());
+        }
       }
     }
     model::parse_model_config(text, opt->model);  // the rewritten file must still be a valid model

@@ -7,6 +7,7 @@
 #include <limits>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 
 #include "equilibrium/bicubic.hpp"
 #include "equilibrium/nlopt_minimizer.hpp"
@@ -24,6 +25,23 @@ const eq::MuscleTable& paper_muscle(const eq::ForceTable& t, const std::string& 
 }
 
 }  // namespace
+
+ReferenceState paper_reference_state(const std::string& muscle) {
+  return muscle == "biceps" ? ReferenceState{70.0, 0.8858} : ReferenceState{70.0, 0.29};  // MODEL.md §8
+}
+
+double calibration_objective(const Comparison& grid, const Comparison& reference, double target_stretch,
+                             const CalibrationOptions& options) {
+  double f = grid.rms_relative * grid.rms_relative;
+  if (options.reference_weight > 0.0) {
+    if (reference.points.size() != 1) throw std::logic_error("calibration_objective: reference needs one point");
+    const double r = reference.points.front().relative_error();
+    f += options.reference_weight * r * r;
+  }
+  // A NaN objective would derail BOBYQA's model.
+  const double ds = std::isfinite(grid.mean_stretch_all) ? (grid.mean_stretch_all - target_stretch) / target_stretch : 1.0;
+  return f + options.stretch_weight * ds * ds;
+}
 
 MuscleConfig apply_knobs(const MuscleConfig& base, const MuscleKnobs& k) {
   MuscleConfig m = base;
@@ -115,29 +133,32 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
   r.start = {base.material.lambda_pre_M, 1.0, 1.0};
   double best = std::numeric_limits<double>::infinity();
   const double target_stretch = paper_mean_stretch(muscle);
+  const ReferenceState reference = paper_reference_state(muscle);
+  if (!(options.reference_weight >= 0.0) || !std::isfinite(options.reference_weight))
+    throw InputError("calibrate: the reference weight must be a finite number >= 0");
   const eq::Objective objective = [&](const std::vector<double>& x) {
     ModelConfig trial = config;
     const MuscleKnobs k{x[0], x[1], x[2]};
     (muscle == "biceps" ? trial.biceps : trial.triceps) = apply_knobs(base, k);
-    Comparison c;
+    Comparison c, ref;
     try {
       c = compare_with_paper(trial, muscle, paper, options.theta_deg, options.alpha);
+      if (options.reference_weight > 0.0) ref = compare_with_paper(trial, muscle, paper, {reference.theta_deg}, {reference.alpha});
     } catch (const InputError&) {
       return 1e3;  // knobs that make an invalid geometry
     }
-    // A failed reference state has no mean stretch: count it as a 100 % miss, never as NaN
-    // (a NaN objective would derail BOBYQA's model).
-    const double ds = std::isfinite(c.mean_stretch_all) ? (c.mean_stretch_all - target_stretch) / target_stretch : 1.0;
-    const double f = c.rms_relative * c.rms_relative + options.stretch_weight * ds * ds;
+    const double f = calibration_objective(c, ref, target_stretch, options);
+    const double ref_error = ref.points.empty() ? std::numeric_limits<double>::quiet_NaN() : ref.points[0].relative_error();
     // Progress for long runs: one line per objective evaluation on stderr.
     std::fprintf(stderr, "calibrate %s: lambda_pre %.4f section %.4f tendon %.4f -> RMS %.1f %%, max %.1f %%, "
-                 "mean stretch %.4f, %d failed, f = %.5g (%.0f s)\n",
+                 "reference %+.1f %%, mean stretch %.4f, %d failed, f = %.5g (%.0f s)\n",
                  muscle.c_str(), k.lambda_pre, k.section_scale, k.tendon_scale, 100 * c.rms_relative,
-                 100 * c.max_relative, c.mean_stretch_all, c.n_failed, f, c.wall_s);
+                 100 * c.max_relative, 100 * ref_error, c.mean_stretch_all, c.n_failed, f, c.wall_s + ref.wall_s);
     if (f < best) {
       best = f;
       r.best = k;
       r.fit = c;
+      r.reference = ref;
     }
     return f;
   };

@@ -21,6 +21,9 @@ TEST(MuscleCli, BadInputExitsTwoWithOneLine) {
   expect_bad_input("calibrate --check --muscles deltoid");
   expect_bad_input("calibrate --check --theta 5:20:5");
   expect_bad_input("calibrate --max-evaluations 0");
+  expect_bad_input("calibrate --reference-weight -1");
+  expect_bad_input("calibrate --reference-weight nan");
+  expect_bad_input("calibrate --check --reference-weight 0.5");
 }
 
 TEST(MuscleCli, LeverArmsListThePaperPolynomialsBesideTheModel) {

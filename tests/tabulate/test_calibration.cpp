@@ -1,6 +1,7 @@
 // Calibration plumbing that needs no FE solve: the knobs map onto the configuration and
 // the calibrated values are written into the model file in place, comments kept.
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -45,4 +46,41 @@ TEST(Calibration, WritesValuesInPlaceKeepingCommentsAndOtherMuscle) {
   EXPECT_NE(out.find("# wide insertion tendon on the olecranon"), std::string::npos);
   EXPECT_NE(after.sha256, before.sha256);
   EXPECT_THROW(write_knobs_into("[model]\nx = 1\n", "triceps", m), elbow::InputError);
+}
+
+namespace {
+
+Comparison one_point(double paper_N, double model_N, bool converged) {
+  Comparison c;
+  c.points.push_back({70.0, 0.29, paper_N, model_N, converged});
+  return c;
+}
+
+}  // namespace
+
+TEST(Calibration, ObjectiveAddsTheReferenceStateAsItsOwnTerm) {
+  Comparison grid;
+  grid.rms_relative = 0.2;
+  grid.mean_stretch_all = 1.2;
+  CalibrationOptions o;
+  o.stretch_weight = 0.05;
+  o.reference_weight = 0.5;
+  const double ds = (1.2 - 1.071) / 1.071;
+  // 400 N against the paper's 500 N: r = -0.2.
+  EXPECT_NEAR(calibration_objective(grid, one_point(500.0, 400.0, true), 1.071, o),
+              0.04 + 0.5 * 0.04 + 0.05 * ds * ds, 1e-15);
+  // A reference state that did not converge is a 100 % miss.
+  EXPECT_NEAR(calibration_objective(grid, one_point(500.0, 0.0, false), 1.071, o), 0.04 + 0.5 + 0.05 * ds * ds, 1e-15);
+  // Weight 0: sessions 1-8's objective, and no reference point needed.
+  o.reference_weight = 0.0;
+  EXPECT_NEAR(calibration_objective(grid, Comparison{}, 1.071, o), 0.04 + 0.05 * ds * ds, 1e-15);
+  // A failed state at theta_0 (no stretch) never makes the objective NaN.
+  grid.mean_stretch_all = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NEAR(calibration_objective(grid, Comparison{}, 1.071, o), 0.04 + 0.05, 1e-15);
+}
+
+TEST(Calibration, ReferenceStatesAreThePapers) {
+  EXPECT_DOUBLE_EQ(paper_reference_state("biceps").theta_deg, 70.0);
+  EXPECT_DOUBLE_EQ(paper_reference_state("biceps").alpha, 0.8858);
+  EXPECT_DOUBLE_EQ(paper_reference_state("triceps").alpha, 0.29);
 }
