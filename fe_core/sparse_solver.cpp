@@ -7,7 +7,6 @@
 #include <array>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 namespace elbow::fe {
 namespace {
@@ -40,25 +39,27 @@ struct RunFactor {
   std::vector<double> inv_diagonal;
 };
 
-// Lines given in compressed form (p, index, x) as UMFPACK returns them. A line may come in
-// any order and holds its diagonal entry at most once; a missing or zero diagonal is
-// singular.
+// Lines given in compressed form (p, index, x) as UMFPACK returns them: each line sorted by
+// index (umfpack_get_numeric.h), holding its diagonal entry at most once. A missing or zero
+// diagonal is singular; an unsorted line breaks UMFPACK's contract and is a logic error.
 bool cut_into_runs(int n, const std::vector<int>& p, const std::vector<int>& index, const std::vector<double>& x,
                    RunFactor& f) {
   f = RunFactor{};
   f.line_first_run.reserve(std::size_t(n) + 1);
   f.inv_diagonal.assign(std::size_t(n), 0.0);
   f.values.reserve(x.size());
-  std::vector<std::pair<int, double>> unsorted;
   for (int i = 0; i < n; ++i) {
     f.line_first_run.push_back(int(f.run_start.size()));
     const auto begin = std::size_t(p[std::size_t(i)]), end = std::size_t(p[std::size_t(i) + 1]);
+    if (!std::is_sorted(index.begin() + long(begin), index.begin() + long(end)))
+      throw std::logic_error("sparse LU: UMFPACK returned an unsorted factor line");
     double diagonal = 0.0;
     int previous = -2;
-    auto add = [&](int j, double v) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const int j = index[k];
       if (j == i) {
-        diagonal = v;
-        return;
+        diagonal = x[k];
+        continue;
       }
       if (j != previous + 1) {
         f.run_start.push_back(j);
@@ -66,17 +67,8 @@ bool cut_into_runs(int n, const std::vector<int>& p, const std::vector<int>& ind
         f.run_offset.push_back(int(f.values.size()));
       }
       ++f.run_length.back();
-      f.values.push_back(v);
+      f.values.push_back(x[k]);
       previous = j;
-    };
-    // UMFPACK returns every line sorted; any other order is sorted here first.
-    if (std::is_sorted(index.begin() + long(begin), index.begin() + long(end))) {
-      for (std::size_t k = begin; k < end; ++k) add(index[k], x[k]);
-    } else {
-      unsorted.clear();
-      for (std::size_t k = begin; k < end; ++k) unsorted.emplace_back(index[k], x[k]);
-      std::sort(unsorted.begin(), unsorted.end());
-      for (const auto& [j, v] : unsorted) add(j, v);
     }
     if (diagonal == 0.0) return false;
     f.inv_diagonal[std::size_t(i)] = 1.0 / diagonal;

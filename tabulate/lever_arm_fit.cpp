@@ -177,7 +177,17 @@ std::string number(double v) {
   return buf;
 }
 
-std::string point(const Vec3& p) { return "[" + number(p.x()) + ", " + number(p.y()) + ", " + number(p.z()) + "]"; }
+// Appended piece by piece: `"[" + std::string&&` trips GCC 12's false -Wrestrict (PR 105329).
+std::string point(const Vec3& p) {
+  std::string s = "[";
+  s += number(p.x());
+  s += ", ";
+  s += number(p.y());
+  s += ", ";
+  s += number(p.z());
+  s += "]";
+  return s;
+}
 
 }  // namespace
 
