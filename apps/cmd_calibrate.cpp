@@ -269,15 +269,17 @@ void register_calibrate_command(CLI::App& app) {
       text = model::write_knobs_into(text, opt->muscles[i], calibrated);
       if (opt->json) {
         out[opt->muscles[i]] = {{"lambda_pre", r.best.lambda_pre}, {"section_scale", r.best.section_scale},
-                                {"tendon_scale", r.best.tendon_scale}, {"objective", r.objective},
+                                {"tendon_scale", r.best.tendon_scale},
+                                {"tendon_section_scale", r.best.tendon_section_scale}, {"objective", r.objective},
                                 {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
                                 {"reference_weight", co.reference_weight},
                                 {"fit", comparison_json(r.fit, opt->muscles[i])}};
         if (!r.reference.points.empty()) out[opt->muscles[i]]["reference"] = reference_json(r.reference.points[0]);
       } else {
-        std::printf("%s: lambda_pre %.4f, section scale %.4f, tendon scale %.4f; objective %.4g after %d evaluations (%s)\n",
-                    opt->muscles[i].c_str(), r.best.lambda_pre, r.best.section_scale, r.best.tendon_scale, r.objective,
-                    r.n_evaluations, r.status.c_str());
+        std::printf("%s: lambda_pre %.4f, section scale %.4f, tendon scale %.4f, tendon section scale %.4f; objective %.4g "
+                    "after %d evaluations (%s)\n",
+                    opt->muscles[i].c_str(), r.best.lambda_pre, r.best.section_scale, r.best.tendon_scale,
+                    r.best.tendon_section_scale, r.objective, r.n_evaluations, r.status.c_str());
         print_comparison(opt->muscles[i], r.fit);
         if (!r.reference.points.empty()) {
           const model::ComparisonPoint& p = r.reference.points[0];

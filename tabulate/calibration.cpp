@@ -48,7 +48,7 @@ MuscleConfig apply_knobs(const MuscleConfig& base, const MuscleKnobs& k) {
   m.material.lambda_pre_M = k.lambda_pre;
   for (int i = 0; i < 2; ++i) {
     m.geometry.belly_half_axes_mm[i] *= k.section_scale;
-    m.geometry.tendon_half_axes_mm[i] *= k.section_scale;
+    m.geometry.tendon_half_axes_mm[i] *= k.section_scale * k.tendon_section_scale;
   }
   m.geometry.origin_tendon_fraction *= k.tendon_scale;
   m.geometry.insertion_tendon_fraction *= k.tendon_scale;
@@ -130,7 +130,7 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
                                    const CalibrationOptions& options) {
   const MuscleConfig& base = config.muscle(muscle);
   CalibrationResult r;
-  r.start = {base.material.lambda_pre_M, 1.0, 1.0};
+  r.start = {base.material.lambda_pre_M, 1.0, 1.0, 1.0};
   double best = std::numeric_limits<double>::infinity();
   const double target_stretch = paper_mean_stretch(muscle);
   const ReferenceState reference = paper_reference_state(muscle);
@@ -138,7 +138,7 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
     throw InputError("calibrate: the reference weight must be a finite number >= 0");
   const eq::Objective objective = [&](const std::vector<double>& x) {
     ModelConfig trial = config;
-    const MuscleKnobs k{x[0], x[1], x[2]};
+    const MuscleKnobs k{x[0], x[1], x[2], x[3]};
     (muscle == "biceps" ? trial.biceps : trial.triceps) = apply_knobs(base, k);
     Comparison c, ref;
     try {
@@ -150,9 +150,9 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
     const double f = calibration_objective(c, ref, target_stretch, options);
     const double ref_error = ref.points.empty() ? std::numeric_limits<double>::quiet_NaN() : ref.points[0].relative_error();
     // Progress for long runs: one line per objective evaluation on stderr.
-    std::fprintf(stderr, "calibrate %s: lambda_pre %.4f section %.4f tendon %.4f -> RMS %.1f %%, max %.1f %%, "
-                 "reference %+.1f %%, mean stretch %.4f, %d failed, f = %.5g (%.0f s)\n",
-                 muscle.c_str(), k.lambda_pre, k.section_scale, k.tendon_scale, 100 * c.rms_relative,
+    std::fprintf(stderr, "calibrate %s: lambda_pre %.4f section %.4f tendon %.4f tendon section %.4f -> RMS %.1f %%, "
+                 "max %.1f %%, reference %+.1f %%, mean stretch %.4f, %d failed, f = %.5g (%.0f s)\n",
+                 muscle.c_str(), k.lambda_pre, k.section_scale, k.tendon_scale, k.tendon_section_scale, 100 * c.rms_relative,
                  100 * c.max_relative, 100 * ref_error, c.mean_stretch_all, c.n_failed, f, c.wall_s + ref.wall_s);
     if (f < best) {
       best = f;
@@ -166,9 +166,9 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
   mo.algorithm = eq::MinimizerAlgorithm::bobyqa;
   mo.max_evaluations = options.max_evaluations;
   mo.xtol_rel = 1e-3;
-  mo.initial_step = {0.05, 0.15, 0.2};
-  const eq::MinimizerResult m =
-      eq::minimize_bounded(objective, {r.start.lambda_pre, 1.0, 1.0}, {1.0, 0.4, 0.2}, {1.8, 3.0, 2.5}, mo);
+  mo.initial_step = {0.05, 0.15, 0.2, 0.2};
+  const eq::MinimizerResult m = eq::minimize_bounded(objective, {r.start.lambda_pre, 1.0, 1.0, 1.0},
+                                                     {1.0, 0.4, 0.2, 0.25}, {1.8, 3.0, 2.5, 2.0}, mo);
   r.objective = best;
   r.n_evaluations = m.n_evaluations;
   r.status = m.status;

@@ -8,7 +8,10 @@
 //   3. the mean fibre stretch at θ₀, α = 0 (biceps 1.146, triceps 1.071; weak weight,
 //      MODEL.md §4 explains why it conflicts with 1).
 // The knobs: λ_pre (fibre pre-stretch), section_scale (belly and tendon cross-section),
-// tendon_scale (share of the length that is tendon at either end).
+// tendon_scale (share of the length that is tendon at either end), tendon_section_scale
+// (the tendons' cross-section on top of section_scale: thinner tendons make the unit more
+// compliant in series, which lowers the stretched passive force without the belly's active
+// force; session 9).
 #include <string>
 #include <vector>
 
@@ -21,6 +24,7 @@ struct MuscleKnobs {
   double lambda_pre = 1.3;
   double section_scale = 1.0;
   double tendon_scale = 1.0;
+  double tendon_section_scale = 1.0;
 };
 
 // base with the knobs applied (section and tendon scales relative to base's values).
