@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 #include "fe_core/errors.hpp"
 #include "fe_core/contact.hpp"
@@ -12,6 +14,30 @@ namespace elbow::model {
 namespace {
 
 constexpr double deg = M_PI / 180.0;
+
+struct Overlap {
+  double depth_mm = 0.0;  // ≥ 0
+  Vec3 X_mm = Vec3::Zero();
+};
+
+// Deepest overlap of the reference mesh's contact-face nodes with the bone.
+Overlap deepest_reference_overlap(const fe::Mesh& mesh, const std::vector<fe::BoundaryFace>& faces,
+                                  const fe::RigidBone& bone) {
+  Overlap deepest;
+  for (const fe::BoundaryFace& f : faces)
+    for (int local : f.local_nodes) {
+      const Vec3& X = mesh.X[std::size_t(mesh.elements[std::size_t(f.element)][std::size_t(local)])];
+      const double depth = -bone.evaluate(X).phi;
+      if (depth > deepest.depth_mm) deepest = {depth, X};
+    }
+  return deepest;
+}
+
+std::string format_mm(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
 
 }  // namespace
 
@@ -37,8 +63,19 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
     // MODEL.md §5: only the lateral surface can touch the bone; the end faces are attached.
     const std::vector<fe::GridFace> lateral{fe::GridFace::xi_min, fe::GridFace::xi_max, fe::GridFace::eta_min,
                                             fe::GridFace::eta_max};
+    std::vector<fe::BoundaryFace> faces = fe::grid_boundary_faces(mesh_.mesh, lateral);
+    // A mesh that starts inside the bone gets the full penalty at the first load step: a
+    // state pushed off the bone that the meshed geometry does not describe, or, deeper,
+    // inverted elements. Either way the geometry is wrong (section too large, path too close
+    // to the humerus), which is an input error, not a state that failed to converge. Overlap
+    // within the traction's onset band carries (almost) no force and is accepted.
+    const Overlap overlap = deepest_reference_overlap(mesh_.mesh, faces, *humerus_);
+    if (overlap.depth_mm > config.contact.onset_mm)
+      throw InputError(muscle + ": the mesh at theta_0 starts " + format_mm(overlap.depth_mm) +
+                       " mm inside the humerus (at z = " + format_mm(overlap.X_mm.z()) +
+                       " mm); move [" + muscle + ".geometry] origin_mm / belly_control_mm away from the bone or make the section smaller");
     solver_->set_contact(
-        fe::ContactSet{humerus_.get(), {config.contact.penalty_N_per_mm3, config.contact.onset_mm}, fe::grid_boundary_faces(mesh_.mesh, lateral)});
+        fe::ContactSet{humerus_.get(), {config.contact.penalty_N_per_mm3, config.contact.onset_mm}, std::move(faces)});
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -116,4 +117,22 @@ TEST(MuscleModel, TricepsWrapsTheHumerusInFlexionBicepsIsFreeAtNinety) {
   const MuscleState b = biceps.solve(90.0, 1.0);
   ASSERT_TRUE(b.converged) << b.failure;
   EXPECT_LT(b.contact_force_N, 1e-3 * b.force_N);
+}
+
+TEST(MuscleModel, AMeshThatStartsInsideTheHumerusIsAGeometryError) {
+  ModelConfig config = coarse_model();
+  // Session 8's triceps path: its anterior face lay up to 2.4 mm inside the shaft at θ₀.
+  config.triceps.geometry.origin_mm = Vec3(0.0, -14.0, 284.0);
+  config.triceps.geometry.belly_control_mm = Vec3(0.0, -42.0, 120.0);
+  try {
+    MuscleModel m(config, "triceps");
+    FAIL() << "a triceps 2.4 mm inside the humerus was accepted";
+  } catch (const elbow::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("inside the humerus"), std::string::npos) << e.what();
+  }
+  // Without contact the bone plays no part, so the same geometry is a valid body.
+  EXPECT_NO_THROW(MuscleModel(config, "triceps", false));
+  // The shipped paths are clear of it.
+  EXPECT_NO_THROW(MuscleModel(coarse_model(), "triceps"));
+  EXPECT_NO_THROW(MuscleModel(coarse_model(), "biceps"));
 }
