@@ -353,6 +353,22 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       }
     }
   }
+  // Last resort for a node that no neighbour reached: the cold continuation from the reference
+  // state, θ and α together, as `elbow muscle-force` solves it. Session 9's biceps without
+  // contact had 22 such nodes in the full table (all converge cold); a node that fails this
+  // too is emitted as not converged.
+  for (Held& h : held) {
+    if (!h.emit) continue;
+    for (std::size_t w = 0; w < walkers.size(); ++w)
+      for (std::size_t j = 0; j < alpha.size(); ++j) {
+        if (h.state[w][j].size() > 0) continue;
+        if ((fail_cold_ && fail_cold_(h.column.theta_index, j)) || !walkers[w]->start()) continue;
+        const MuscleState s = walkers[w]->model.solve(h.theta_deg, alpha[j]);
+        if (!s.converged) continue;
+        store(h.column.points[j], w, s);
+        h.state[w][j] = walkers[w]->model.solver().state();
+      }
+  }
   for (Held& h : held)
     if (h.emit) emit(std::move(h.column));
 }

@@ -94,7 +94,8 @@ class ColumnSolver {
   // one. At the segment's end the columns are walked back toward θ₀ from the outermost: a
   // lowest-row node starts from node k + 1 at the same α and, if that fails, descends from the
   // nearest converged node above it; any other failed node is retried from node k + 1 at the same α; a node that
-  // fails again is emitted as not converged. Then the columns are handed to emit, in walk
+  // fails again is solved cold from the reference state (θ and α together), and one that fails
+  // that too is emitted as not converged. Then the columns are handed to emit, in walk
   // order. If the outermost column failed somewhere, the chain takes one more step to
   // theta_axis[outer_index] (the next segment's first node; -1 for none) to retry it from
   // there; that column is never emitted. The numbers do not depend on resuming because a
@@ -108,6 +109,8 @@ class ColumnSolver {
   // can be checked on a coarse model whose nodes all converge.
   using FailurePlan = std::function<bool(int theta_index, std::size_t alpha_index)>;
   void fail_descents_for_testing(FailurePlan plan) { fail_descent_ = std::move(plan); }
+  // Testing only: the last-resort cold solve of the nodes the plan names reports failure.
+  void fail_cold_solves_for_testing(FailurePlan plan) { fail_cold_ = std::move(plan); }
   // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
@@ -124,7 +127,7 @@ class ColumnSolver {
   };
   int muscle_;
   std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
-  FailurePlan fail_descent_;
+  FailurePlan fail_descent_, fail_cold_;
 };
 
 }  // namespace elbow::model

@@ -363,11 +363,14 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
   const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.2, 0.4};
   const std::vector<int> indices{0, 1, 2, 3};
+  // cold_too: the named nodes' last-resort cold solves fail as well.
   const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted,
-                       int outer_index = -1) {
+                       int outer_index = -1, bool cold_too = true) {
     ColumnSolver solver(model.config, 1, reference);
-    if (!failing.empty())
+    if (!failing.empty()) {
       solver.fail_descents_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
+      if (cold_too) solver.fail_cold_solves_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
+    }
     std::vector<ColumnResult> out;
     ColumnOutputs o;
     o.fields = true;
@@ -422,6 +425,12 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   }
   // With nothing outward, column 2's lowest rows descend from its α = 0.2 node.
   for (std::size_t j = 0; j < alpha.size(); ++j) same_state(outer[2].points[j], plain[2].points[j], "no outer", 2, j);
+  // The last resort: the same nodes solved cold from the reference state reach the walk's
+  // equilibria, and the columns nobody failed are bit for bit those of the plain run.
+  const std::vector<ColumnResult> cold = run(outermost, all, -1, false);
+  ASSERT_EQ(cold.size(), 4u);
+  for (const auto& [k, j] : outermost) same_state(cold[3].points[j], plain[3].points[j], "cold", 3, j);
+  EXPECT_EQ(encode_column(cold[0]), encode_column(outer[0]));
 
   // A failed node that nothing reaches leaves the row below to descend from the nearest
   // converged node above it: (2, 2) fails with (3, 2), and (2, 1), whose step from (3, 1) is
