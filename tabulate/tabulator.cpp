@@ -107,13 +107,14 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 5: columns come from segment chains (job_segments) at the highest α, each column
-  // descending, the rows at α <= kSweepAlphaMax walked back in θ, and a failed node retried
-  // from the next node outward at its α; version 4 descended every row, version 3 had no
-  // retries, version 2 chained at α = 0, and all give other numbers.
-  h << "elbow tabulate checkpoint 5\n"
+  // Version 6: columns come from segment chains (job_segments) at the highest α, each column
+  // descending, the rows at α <= kSweepAlphaMax walked back in θ, a failed node retried from
+  // the next node outward at its α and, failing that, solved cold from the reference state;
+  // version 5 had no cold solves, version 4 descended every row, version 3 had no retries,
+  // version 2 chained at α = 0, and all give other numbers where a node failed.
+  h << "elbow tabulate checkpoint 6\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
-    << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour\n"
+    << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"
