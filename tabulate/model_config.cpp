@@ -1,5 +1,6 @@
 #include "tabulate/model_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -47,6 +48,23 @@ class Section {
     if (v < lo || v > hi) fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
     emit(key, std::to_string(v));
     return int(v);
+  }
+
+  std::vector<int> integers(const std::string& key, int lo, int hi) {
+    const auto* a = require(key).as_array();
+    if (!a || a->empty()) fail(key, "expected a non-empty array of integers");
+    std::vector<int> out;
+    std::string text = "[";
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const auto* i = a->get(k)->as_integer();
+      if (!i) fail(key, "expected a non-empty array of integers");
+      const long long v = i->get();
+      if (v < lo || v > hi) fail(key, "entries must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+      out.push_back(int(v));
+      text += (k ? ", " : "") + std::to_string(v);
+    }
+    emit(key, text + "]");
+    return out;
   }
 
   bool boolean(const std::string& key) {
@@ -188,6 +206,8 @@ MuscleGeometry read_geometry(Section& s) {
     g.tissue_zones = s.choice("tissue_zones", {"element-centres", "gauss-points"}) == "gauss-points"
                          ? TissueZones::gauss_points
                          : TissueZones::element_centres;
+  // Optional like tissue_zones: absent keeps older files' meaning, canonical text and hash.
+  if (s.has("cells_along_zones")) g.cells_along_zones = s.integers("cells_along_zones", 1, 64);
   s.finish();
   if (g.origin_tendon_fraction + g.insertion_tendon_fraction + 2 * g.transition_fraction >= 1.0)
     s.fail("transition_fraction", "tendon and transition zones leave no muscle belly");
@@ -195,6 +215,10 @@ MuscleGeometry read_geometry(Section& s) {
       g.cells[0] % 2 == 0)
     s.fail("cells", "heads with fat between them and the aponeurosis need an odd element count across");
   if ((g.insertion_mm - g.origin_mm).norm() < 10.0) s.fail("insertion_mm", "less than 10 mm from the origin");
+  if (!g.cells_along_zones.empty()) {
+    const std::string why = cells_along_zones_error(g);
+    if (!why.empty()) s.fail("cells_along_zones", why);
+  }
   return g;
 }
 
@@ -242,6 +266,33 @@ const MuscleConfig& ModelConfig::muscle(const std::string& name) const {
   if (name == "biceps") return biceps;
   if (name == "triceps") return triceps;
   throw InputError("muscle must be biceps or triceps, got '" + name + "'");
+}
+
+std::vector<double> zone_segments(const MuscleGeometry& g) {
+  const double a = g.origin_tendon_fraction, b = 1.0 - g.insertion_tendon_fraction, t = g.transition_fraction;
+  std::vector<double> s{0.0, a, a + t, b - t, b, 1.0};
+  if (g.head_split_fraction > 0.0) s.push_back(g.head_split_fraction);
+  std::sort(s.begin(), s.end());
+  // Zones of no length (no tendon, no transition) are not segments.
+  s.erase(std::unique(s.begin(), s.end(), [](double x, double y) { return y - x < 1e-9; }), s.end());
+  return s;
+}
+
+std::string cells_along_zones_error(const MuscleGeometry& g) {
+  if (g.cells_along_zones.empty()) return "";
+  const std::size_t n_segments = zone_segments(g).size() - 1;
+  if (g.cells_along_zones.size() != n_segments)
+    return "expected " + std::to_string(n_segments) +
+           " counts, one per zone segment along the body (tendon, transition, fat end, belly, transition, tendon "
+           "boundaries from the origin), got " + std::to_string(g.cells_along_zones.size());
+  int sum = 0;
+  for (int n : g.cells_along_zones) {
+    if (n < 1) return "every zone segment needs at least one element";
+    sum += n;
+  }
+  if (sum != g.cells[2])
+    return "the counts sum to " + std::to_string(sum) + ", but cells has " + std::to_string(g.cells[2]) + " along";
+  return "";
 }
 
 LoadedModel parse_model_config(const std::string& text, const std::string& source) {

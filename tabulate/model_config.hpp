@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fe_core/bone.hpp"
 #include "fe_core/material.hpp"
@@ -40,7 +41,19 @@ struct MuscleGeometry {
   double pennation_deg;              // fibres rotated +/− this on the medial / lateral side
   std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
   TissueZones tissue_zones = TissueZones::element_centres;  // optional key; absent: element centres
+  // Elements along the body per zone segment (zone_segments), from the origin; their sum is
+  // cells[2]. Optional key; empty (absent): cells[2] uniform in the body coordinate s.
+  std::vector<int> cells_along_zones;
 };
+
+// Where the tissue changes along the body, as positions s ∈ [0, 1] from origin to insertion:
+// 0, the ends of the origin tendon and transition, the end of the fat between the proximal heads,
+// the start of the insertion transition and tendon, 1 — sorted, without repeats. Consecutive
+// positions bound the zone segments that `cells_along_zones` counts elements for.
+std::vector<double> zone_segments(const MuscleGeometry& g);
+// Why g.cells_along_zones does not fit g (one count ≥ 1 per zone segment, summing to cells[2]),
+// or "" when it does or is empty.
+std::string cells_along_zones_error(const MuscleGeometry& g);
 
 // A cylinder fixed to the humerus with its axis parallel to the hinge axis e_x.
 struct WrapCylinder {

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
+
+#include "fe_core/errors.hpp"
 
 namespace elbow::model {
 namespace {
@@ -65,17 +69,37 @@ Vec3 muscle_centreline(const MuscleGeometry& g, double s) {
   return (1 - s) * (1 - s) * g.origin_mm + 2 * s * (1 - s) * g.belly_control_mm + s * s * g.insertion_mm;
 }
 
+double body_position_at(const MuscleGeometry& g, double u) {
+  if (g.cells_along_zones.empty()) return u;
+  // Each zone segment [s_i, s_i+1] holds its own count of equal elements, so every zone
+  // boundary is an element face, on this mesh and on every uniform refinement of it.
+  const std::vector<double> s = zone_segments(g);
+  const double n = g.cells[2];
+  double first = 0.0;  // elements before segment i
+  for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+    const double count = g.cells_along_zones[i];
+    if (u * n <= first + count || i + 2 == s.size())
+      return s[i] + std::clamp((u * n - first) / count, 0.0, 1.0) * (s[i + 1] - s[i]);
+    first += count;
+  }
+  return u;
+}
+
 double muscle_fraction_at(const MuscleGeometry& g, double s) {
   const double a = g.origin_tendon_fraction, b = 1.0 - g.insertion_tendon_fraction, t = g.transition_fraction;
   return smoothstep(a, a + t, s) * (1.0 - smoothstep(b - t, b, s));
 }
 
 MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
+  if (const std::string why = cells_along_zones_error(g); !why.empty())
+    throw InputError("muscle mesh: cells_along_zones: " + why);
   fe::SweptBodySpec spec;
-  spec.centreline = [&g](double s) { return muscle_centreline(g, s); };
+  // The swept map's third coordinate is the logical u; the body's own position along is s(u).
+  spec.centreline = [&g](double u) { return muscle_centreline(g, body_position_at(g, u)); };
   // The section swells from the tendon size to the belly size with the same zones as γ^M,
   // widened by a sine so the belly is spindle-shaped rather than a cylinder.
-  spec.half_axes_mm = [&g](double s) {
+  spec.half_axes_mm = [&g](double u) {
+    const double s = body_position_at(g, u);
     const double w = std::sqrt(muscle_fraction_at(g, s)) * (0.6 + 0.4 * std::sin(M_PI * s));
     return Eigen::Vector2d(g.tendon_half_axes_mm[0] + w * (g.belly_half_axes_mm[0] - g.tendon_half_axes_mm[0]),
                            g.tendon_half_axes_mm[1] + w * (g.belly_half_axes_mm[1] - g.tendon_half_axes_mm[1]));
@@ -95,14 +119,17 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
       for (int e1 = 0; e1 < n1; ++e1) {
         fe::ElementTissue& t = mesh.tissue[mesh.element(e1, e2, e3)];
         const fe::Mat27x3 Xe = mesh.element_coordinates(mesh.element(e1, e2, e3));
-        const PointZone element = per_point ? PointZone{} : element_zone(g, e1, e2, (e3 + 0.5) / n3);
+        const PointZone element =
+            per_point ? PointZone{} : element_zone(g, e1, e2, body_position_at(g, (e3 + 0.5) / n3));
         for (int q = 0; q < fe::n_gauss_points; ++q) {
           // Logical coordinates of the point: the swept map puts the nodes at uniform logical
-          // positions, and Q2 reproduces a linear field, so this is exact.
+          // positions, and Q2 reproduces a linear field, so this is exact; s(u) is linear within
+          // an element too, since its kinks lie on element faces.
           const Vec3& xi = rule.xi[q];
-          const PointZone z = per_point ? zone_at(g, (e1 + 0.5 * (1 + xi[0])) / n1, (e2 + 0.5 * (1 + xi[1])) / n2,
-                                                  (e3 + 0.5 * (1 + xi[2])) / n3)
-                                        : element;
+          const PointZone z =
+              per_point ? zone_at(g, (e1 + 0.5 * (1 + xi[0])) / n1, (e2 + 0.5 * (1 + xi[1])) / n2,
+                                  body_position_at(g, (e3 + 0.5 * (1 + xi[2])) / n3))
+                        : element;
           t.gamma_M[q] = z.gamma_M;
           t.gamma_ST[q] = z.gamma_ST;
           // Bipennate fibres: rotate the axial fibre about the local depth direction.

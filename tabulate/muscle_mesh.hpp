@@ -19,6 +19,9 @@ struct MuscleMesh {
 
 // Centreline point at s ∈ [0, 1] (quadratic Bézier through the belly control point).
 Vec3 muscle_centreline(const MuscleGeometry& g, double s);
+// Position s along the body of the swept mesh's logical coordinate u ∈ [0, 1]: u itself, or with
+// MuscleGeometry::cells_along_zones piecewise linear, so that the zone boundaries are element faces.
+double body_position_at(const MuscleGeometry& g, double u);
 // γ^M along the muscle at s: 0 in the tendons, a smooth ramp through the transitions, 1 in the belly.
 double muscle_fraction_at(const MuscleGeometry& g, double s);
 

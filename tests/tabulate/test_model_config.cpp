@@ -96,8 +96,35 @@ TEST(ModelConfig, TissueZonesAreOptionalAndChecked) {
             std::string::npos);
   // Zones per Gauss point allow any cell count; zones per element need the odd count that
   // gives the fat and the aponeurosis a central element.
-  const std::string even = std::regex_replace(default_text(), std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  const auto doubled = [](const std::string& text) {
+    const std::string cells = std::regex_replace(text, std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+    return std::regex_replace(std::regex_replace(cells, std::regex("cells_along_zones = \\[1, 2, 2, 8, 2, 1\\]"),
+                                                 "cells_along_zones = [2, 4, 4, 16, 4, 2]"),
+                              std::regex("cells_along_zones = \\[2, 2, 2, 6, 2, 2\\]"), "cells_along_zones = [4, 4, 4, 12, 4, 4]");
+  };
+  const std::string even = doubled(default_text());
   EXPECT_EQ(elbow::model::testing::parse_error(even), "");
-  const std::string even_old = std::regex_replace(without, std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  const std::string even_old = doubled(without);
   EXPECT_NE(elbow::model::testing::parse_error(even_old).find("need an odd element count"), std::string::npos);
+}
+
+TEST(ModelConfig, CellsAlongZonesAreOptionalAndChecked) {
+  // The biceps' geometry without the key, then with counts for its six zone segments.
+  const std::string plain = std::regex_replace(default_text(), std::regex("cells_along_zones = [^\n]*\n"), "");
+  const LoadedModel uniform = parse_model_config(plain, "a.toml");
+  EXPECT_TRUE(uniform.config.biceps.geometry.cells_along_zones.empty());
+  const auto with = [&](const std::string& counts) {
+    return std::regex_replace(plain, std::regex("cells = \\[3, 3, 16\\]"), "cells = [3, 3, 16]\ncells_along_zones = " + counts,
+                              std::regex_constants::format_first_only);
+  };
+  const LoadedModel aligned = parse_model_config(with("[1, 2, 2, 8, 2, 1]"), "b.toml");
+  EXPECT_EQ(aligned.config.biceps.geometry.cells_along_zones, (std::vector<int>{1, 2, 2, 8, 2, 1}));
+  EXPECT_TRUE(aligned.config.triceps.geometry.cells_along_zones.empty());
+  EXPECT_NE(aligned.sha256, uniform.sha256);  // another mesh: another model
+  const auto error = [&](const std::string& counts) { return elbow::model::testing::parse_error(with(counts)); };
+  EXPECT_NE(error("[1, 2, 2, 8, 3]").find("[biceps.geometry] key 'cells_along_zones': expected 6 counts"), std::string::npos);
+  EXPECT_NE(error("[1, 2, 2, 8, 2, 2]").find("sum to 17, but cells has 16 along"), std::string::npos);
+  EXPECT_NE(error("[1, 2, 2, 9, 2, 0]").find("key 'cells_along_zones': entries must be in [1, 64]"), std::string::npos);
+  EXPECT_NE(error("[1, 2, 2.5, 8, 2, 1]").find("expected a non-empty array of integers"), std::string::npos);
+  EXPECT_NE(error("[]").find("expected a non-empty array of integers"), std::string::npos);
 }
