@@ -59,7 +59,8 @@ class Section {
       const auto* i = a->get(k)->as_integer();
       if (!i) fail(key, "expected a non-empty array of integers");
       const long long v = i->get();
-      if (v < lo || v > hi) fail(key, "entries must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+      if (v < lo || v > hi)
+        fail(key, "entries must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
       out.push_back(int(v));
       text += (k ? ", " : "") + std::to_string(v);
     }

@@ -53,11 +53,10 @@ const std::string& paper_table() {
 const std::string& coarse_model() {
   static const std::string path = [] {
     std::string text = elbow::cli_test::slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
-    // Eight elements along, three in the belly: with six (one per zone segment) the biceps near
-    // 60° has neighbouring equilibria 0.08 N apart, and a secant path and a cold solve reach
-    // roots 0.009° apart.
-    text = std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 8]");
-    text = std::regex_replace(text, std::regex(R"(cells_along_zones = \[[0-9, ]+\])"), "cells_along_zones = [1, 1, 1, 3, 1, 1]");
+    // With zone-aligned cells (cells_along_zones) use 8 along, [1, 1, 1, 3, 1, 1]: with one
+    // element per segment the biceps near 60° had neighbouring equilibria 0.08 N apart, and a
+    // secant path and a cold solve reached roots 0.009° apart (session 10).
+    text = std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
     const std::string contact_on = "[contact]\nenabled = true";
     const std::size_t at = text.find(contact_on);
     EXPECT_NE(at, std::string::npos);
