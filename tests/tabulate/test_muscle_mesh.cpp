@@ -124,26 +124,6 @@ TEST(MuscleMesh, OnTheDefaultMeshBothZoneRulesPutFatAponeurosisAndPennationInThe
   }
 }
 
-TEST(MuscleMesh, GammaMFollowsTheSmoothRampAtEveryGaussPoint) {
-  const ModelConfig c = load_model_config(default_model_path()).config;
-  // The shipped mesh (zone-aligned cells when it has them) and the uniform one.
-  for (const bool shipped : {true, false}) {
-    const MuscleGeometry g =
-        shipped ? c.biceps.geometry : with_cells(c.biceps.geometry, {3, 3, 16}, TissueZones::gauss_points);
-    const MuscleMesh m = build_muscle_mesh(g);
-    const fe::GaussRule27& rule = fe::gauss_rule27();
-    int n_ramp = 0;
-    for (int e3 = 0; e3 < 16; ++e3)
-      for (int q = 0; q < fe::n_gauss_points; ++q) {
-        const double s = body_position_at(g, (e3 + 0.5 * (1 + rule.xi[q][2])) / 16);
-        const fe::ElementTissue& t = m.mesh.tissue[m.mesh.element(0, 0, e3)];  // a corner column: no fat
-        ASSERT_DOUBLE_EQ(t.gamma_M[q], muscle_fraction_at(g, s));
-        n_ramp += t.gamma_M[q] > 0 && t.gamma_M[q] < 1;
-      }
-    EXPECT_GT(n_ramp, 0);  // the transition zones are resolved inside elements, not as steps
-  }
-}
-
 namespace {
 
 // The shipped geometry with every zone segment given its own elements along the body.
@@ -160,6 +140,27 @@ std::vector<int> counts_of(const MuscleGeometry& g, std::vector<int> fallback) {
 }
 
 }  // namespace
+
+TEST(MuscleMesh, GammaMFollowsTheSmoothRampAtEveryGaussPoint) {
+  const ModelConfig c = load_model_config(default_model_path()).config;
+  // Uniform cells along, and zone-aligned ones (where s(u) is piecewise linear).
+  for (const bool aligned : {false, true}) {
+    const MuscleGeometry g =
+        aligned ? zone_aligned(c.biceps.geometry, {3, 3, 16}, counts_of(c.biceps.geometry, {1, 2, 2, 8, 2, 1}))
+                : with_cells(c.biceps.geometry, {3, 3, 16}, TissueZones::gauss_points);
+    const MuscleMesh m = build_muscle_mesh(g);
+    const fe::GaussRule27& rule = fe::gauss_rule27();
+    int n_ramp = 0;
+    for (int e3 = 0; e3 < 16; ++e3)
+      for (int q = 0; q < fe::n_gauss_points; ++q) {
+        const double s = body_position_at(g, (e3 + 0.5 * (1 + rule.xi[q][2])) / 16);
+        const fe::ElementTissue& t = m.mesh.tissue[m.mesh.element(0, 0, e3)];  // a corner column: no fat
+        ASSERT_DOUBLE_EQ(t.gamma_M[q], muscle_fraction_at(g, s));
+        n_ramp += t.gamma_M[q] > 0 && t.gamma_M[q] < 1;
+      }
+    EXPECT_GT(n_ramp, 0);  // the transition zones are resolved inside elements, not as steps
+  }
+}
 
 TEST(MuscleMesh, ZoneAlignedCellsPutEveryZoneBoundaryOnAnElementFace) {
   const ModelConfig c = load_model_config(default_model_path()).config;
