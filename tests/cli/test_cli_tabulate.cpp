@@ -75,9 +75,7 @@ class TabulateCli : public ::testing::Test {
     fs::create_directories(*dir_);
     model_ = new std::string((*dir_ / "coarse.toml").string());
     const std::string text = slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
-    const std::string coarse = std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
-    std::ofstream(*model_) << std::regex_replace(coarse, std::regex(R"(cells_along_zones = \[[0-9, ]+\])"),
-                                                 "cells_along_zones = [1, 1, 1, 1, 1, 1]");
+    std::ofstream(*model_) << std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);

@@ -43,10 +43,8 @@ const elbow::testing::ScratchDir& scratch() {
 const std::string& coarse_model_path() {
   static const std::string path = [] {
     const std::string p = scratch().file("coarse.toml");
-    const std::string text =
-        std::regex_replace(model::testing::default_text(), std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
-    std::ofstream(p) << std::regex_replace(text, std::regex(R"(cells_along_zones = \[[0-9, ]+\])"),
-                                           "cells_along_zones = [1, 1, 1, 1, 1, 1]");
+    std::ofstream(p) << std::regex_replace(model::testing::default_text(), std::regex(R"(cells = \[[0-9, ]+\])"),
+                                           "cells = [3, 1, 6]");
     return p;
   }();
   return path;

@@ -19,7 +19,6 @@ ModelConfig coarse_model() {
   ModelConfig c = load_model_config(default_model_path()).config;
   c.biceps.geometry.cells = {3, 1, 8};  // odd across: two heads with fat between
   c.triceps.geometry.cells = {3, 1, 8};
-  c.biceps.geometry.cells_along_zones = c.triceps.geometry.cells_along_zones = {1, 1, 1, 3, 1, 1};
   return c;
 }
 

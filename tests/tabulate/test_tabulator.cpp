@@ -33,10 +33,7 @@ std::string read_text(const std::string& path) {
 
 // The shipped model on a coarse mesh (odd across for the fat between the heads).
 std::string coarse_model_text() {
-  // Six elements along: one per zone segment.
-  const std::string text =
-      std::regex_replace(read_text(default_model_path()), std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
-  return std::regex_replace(text, std::regex(R"(cells_along_zones = \[[0-9, ]+\])"), "cells_along_zones = [1, 1, 1, 1, 1, 1]");
+  return std::regex_replace(read_text(default_model_path()), std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
 }
 
 class Tabulator : public ::testing::Test {
