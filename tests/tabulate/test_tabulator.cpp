@@ -368,8 +368,9 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
                        int outer_index = -1, bool cold_too = true) {
     ColumnSolver solver(model.config, 1, reference);
     if (!failing.empty()) {
-      solver.fail_descents_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
-      if (cold_too) solver.fail_cold_solves_for_testing([&](int i, std::size_t j) { return failing.count({i, j}) > 0; });
+      const ColumnSolver::FailurePlan plan = [&](int i, std::size_t j) { return failing.count({i, j}) > 0; };
+      solver.fail_descents_for_testing(plan);
+      if (cold_too) solver.fail_cold_solves_for_testing(plan);
     }
     std::vector<ColumnResult> out;
     ColumnOutputs o;
