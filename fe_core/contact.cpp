@@ -31,7 +31,14 @@ inline Eigen::Vector3d lagrange2_d(double t) { return {t - 0.5, -2.0 * t, t + 0.
 
 using Vec9 = Eigen::Matrix<double, n_face_nodes, 1>;
 
-// Quadratic 9-node face basis at the 3×3 Gauss points, evaluated once.
+// Gauss–Legendre, 5 points on [−1, 1].
+constexpr std::array<double, n_face_points_1d> gauss5_points{-0.9061798459386640, -0.5384693101056831, 0.0,
+                                                             0.5384693101056831, 0.9061798459386640};
+constexpr std::array<double, n_face_points_1d> gauss5_weights{0.2369268850561891, 0.4786286704993665,
+                                                              0.5688888888888889, 0.4786286704993665,
+                                                              0.2369268850561891};
+
+// Quadratic 9-node face basis at the 5×5 Gauss points (index i + 5j), evaluated once.
 struct FaceRule {
   std::array<Vec9, n_face_points> N, dN_ds, dN_dt;
   std::array<double, n_face_points> weight;
@@ -40,18 +47,18 @@ struct FaceRule {
 const FaceRule& face_rule() {
   static const FaceRule rule = [] {
     FaceRule r;
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) {
-        const int g = i + 3 * j;
-        const Eigen::Vector3d ls = lagrange2(gauss3_points[i]), lt = lagrange2(gauss3_points[j]);
-        const Eigen::Vector3d ds = lagrange2_d(gauss3_points[i]), dt = lagrange2_d(gauss3_points[j]);
+    for (int j = 0; j < n_face_points_1d; ++j)
+      for (int i = 0; i < n_face_points_1d; ++i) {
+        const int g = i + n_face_points_1d * j;
+        const Eigen::Vector3d ls = lagrange2(gauss5_points[i]), lt = lagrange2(gauss5_points[j]);
+        const Eigen::Vector3d ds = lagrange2_d(gauss5_points[i]), dt = lagrange2_d(gauss5_points[j]);
         for (int q = 0; q < 3; ++q)
           for (int p = 0; p < 3; ++p) {
             r.N[g][p + 3 * q] = ls[p] * lt[q];
             r.dN_ds[g][p + 3 * q] = ds[p] * lt[q];
             r.dN_dt[g][p + 3 * q] = ls[p] * dt[q];
           }
-        r.weight[g] = gauss3_weights[i] * gauss3_weights[j];
+        r.weight[g] = gauss5_weights[i] * gauss5_weights[j];
       }
     return r;
   }();
@@ -59,6 +66,13 @@ const FaceRule& face_rule() {
 }
 
 }  // namespace
+
+int nearest_face_node(int g) {
+  // The nodes sit at s, t ∈ {−1, 0, 1}: round the point's coordinates.
+  const int i = g % n_face_points_1d, j = g / n_face_points_1d;
+  const int p = int(std::lround(gauss5_points[i])) + 1, q = int(std::lround(gauss5_points[j])) + 1;
+  return p + 3 * q;
+}
 
 std::array<int, n_face_nodes> hex27_face_nodes(int local_face) {
   if (local_face < 0 || local_face > 5) throw InputError("contact: local face index must be in 0..5");

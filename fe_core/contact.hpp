@@ -1,6 +1,6 @@
 #pragma once
 // Frictionless penalty contact of a body's boundary faces with a rigid bone (MODEL.md §5,
-// paper eqs 18–22). At each 3×3 Gauss point of a 9-node face, with reference area dA:
+// paper eqs 18–22). At each 5×5 Gauss point of a 9-node face, with reference area dA:
 //   g = max(0, −φ(x)),  traction on the body t = ε τ(g) ∇φ(x)  (per reference area),
 //   R_a = −∫ t N_a dA           (R = R_int − f_ext, the FE core's convention),
 //   K_ab = ∫ ε (τ'(g) ∇φ ∇φᵀ − τ(g) H_φ) N_a N_b dA   (active set, plus the curvature of φ).
@@ -10,6 +10,9 @@
 // triceps chain step to 148°, docs/contact.md); beyond δ the law is exactly §5's.
 // R is the exact gradient of the penalty energy ∫ ε T(g) dA (T' = τ), so K is symmetric.
 // The face kernel sees face node coordinates and a bone, never global DoFs.
+// 5×5 points, not the element's 3×3: g is only C⁰ where the contact zone ends inside a face,
+// and 3×3 left the biceps at 10° on the default mesh 1.1 % off the limit of finer face rules
+// (8×8, 10×10), 5×5 0.4 % (docs/contact.md).
 #include <array>
 #include <vector>
 
@@ -21,7 +24,8 @@
 namespace elbow::fe {
 
 constexpr int n_face_nodes = 9;
-constexpr int n_face_points = 9;
+constexpr int n_face_points_1d = 5;
+constexpr int n_face_points = n_face_points_1d * n_face_points_1d;
 constexpr int n_face_dofs = 3 * n_face_nodes;
 using FaceCoordinates = Eigen::Matrix<double, n_face_nodes, 3>;
 using FaceVector = Eigen::Matrix<double, n_face_dofs, 1>;
@@ -38,6 +42,8 @@ struct BoundaryFace {
 };
 
 std::array<int, n_face_nodes> hex27_face_nodes(int local_face);
+// The face node p + 3q nearest to face Gauss point g (for nodal output of point values).
+int nearest_face_node(int g);
 BoundaryFace make_boundary_face(int element, int local_face);
 // Every element face not shared with another element (matched by its face-centre node).
 std::vector<BoundaryFace> boundary_faces(const Mesh& mesh);
@@ -53,7 +59,7 @@ struct FaceContactResult {
   double max_penetration_mm = 0.0;
   int n_active = 0;                // Gauss points with g > 0
   std::array<Vec3, n_face_points> x_mm;             // current Gauss point positions
-  std::array<double, n_face_points> traction_MPa;   // |t| per Gauss point (index p + 3q)
+  std::array<double, n_face_points> traction_MPa;   // |t| per Gauss point (index i + 5j)
 };
 
 // The penalty law: ε, and the onset δ over which τ blends in (0: τ = g throughout).

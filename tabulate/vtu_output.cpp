@@ -29,7 +29,7 @@ std::vector<double> nodal_contact_pressure_MPa(const fe::StaticSolver& solver) {
   const std::vector<fe::BoundaryFace>& faces = solver.contact().faces;
   for (std::size_t i = 0; i < faces.size() && i < results.size(); ++i)
     for (int q = 0; q < fe::n_face_points; ++q) {
-      const int node = mesh.elements[faces[i].element][faces[i].local_nodes[q]];
+      const int node = mesh.elements[faces[i].element][faces[i].local_nodes[fe::nearest_face_node(q)]];
       p[node] = std::max(p[node], results[i].traction_MPa[q]);
     }
   return p;

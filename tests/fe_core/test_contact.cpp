@@ -93,7 +93,8 @@ FaceCoordinates partly_penetrating_face(std::mt19937& rng, const RigidBone& bone
     const FaceContactResult r = contact_face(bone, {1.0, 0.0}, x, x, R, nullptr);
     double closest = 1e9;
     for (const Vec3& p : r.x_mm) closest = std::min(closest, std::abs(bone.evaluate(p).phi));
-    if (closest > 1e-3 && r.n_active >= 2 && r.n_active <= 7) return x;
+    // Between 2/9 and 7/9 of the points in contact: the zone's edge crosses the face.
+    if (closest > 1e-3 && 9 * r.n_active >= 2 * n_face_points && 9 * r.n_active <= 7 * n_face_points) return x;
   }
   ADD_FAILURE() << "no suitable face found";
   return FaceCoordinates::Zero();
@@ -249,6 +250,27 @@ TEST(Contact, FlatFaceOnPlaneIntegratesPressureExactly) {
   EXPECT_NEAR(r.energy_Nmm, 0.5 * 20.0 * 0.01 * 6.0, 1e-13);
   EXPECT_NEAR(r.max_penetration_mm, 0.1, 1e-14);
   for (double t : r.traction_MPa) EXPECT_NEAR(t, 2.0, 1e-12);
+}
+
+TEST(Contact, AContactZoneEndingInsideAFaceIsIntegratedByTheFiveByFiveRule) {
+  // Penetration g = 0.1 (x − 1) for x > 1 on the 3 × 2 face z = 0: the zone ends inside the face,
+  // where g has a kink. Exactly ε ∫ g dA = 20 · 0.1 · 2 · 2 = 8 N; Gauss–Legendre in x misses it
+  // by 1.31 % with 5 points (2.58 % with the element's 3).
+  const Mesh box = box_mesh(Vec3(3, 2, 1), {1, 1, 1});
+  const BoundaryFace f = grid_boundary_faces(box, GridFace::zeta_min)[0];
+  const FaceCoordinates X = face_coordinates(box, f);
+  FaceVector R;
+  const PlaneBone plane(Vec3(1, 0, 0), Vec3(-0.1, 0, std::sqrt(0.99)));
+  const FaceContactResult r = contact_face(plane, {20.0, 0.0}, X, X, R, nullptr);
+  EXPECT_NEAR(r.normal_integral_N / 8.0 - 1.0, 0.0131, 5e-4);
+  EXPECT_NEAR(r.force_N.norm(), r.normal_integral_N, 1e-12);  // one normal: |∫t| = ∫|t|
+  // Every point maps to the face node it is nearest to, each node from points of its own quarter.
+  for (int g = 0; g < n_face_points; ++g) {
+    const int a = nearest_face_node(g);
+    const Vec3 node = X.row(a).transpose();
+    for (int b = 0; b < n_face_nodes; ++b)
+      EXPECT_LE((r.x_mm[g] - node).norm(), (r.x_mm[g] - X.row(b).transpose()).norm() + 1e-12);
+  }
 }
 
 TEST(Contact, ContactSetIsValidated) {
@@ -425,7 +447,7 @@ TEST(Contact, BlockPressedOnCylinderBalances) {
   EXPECT_LT(std::abs(r.contact_force_N[1]), 1e-6 * r.contact_force_N[2]);
   // Only the strip over the cylinder's crest is in contact.
   EXPECT_GT(r.n_active, 0);
-  EXPECT_LT(r.n_active, 36);
+  EXPECT_LT(r.n_active, 4 * n_face_points);  // of the 2 x 2 bottom faces
 }
 
 TEST(Contact, SwitchedOffTheBlockPassesThroughTheBone) {
