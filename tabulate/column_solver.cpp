@@ -353,6 +353,27 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       }
     }
   }
+  // A node still not reached is retried from the nearest converged node below it in its column
+  // (an ascent in α). Descents and steps from outward can miss a node their neighbours reach:
+  // the zone-aligned triceps at 150° converges at α = 1 and 0.8 by the descent from α = 1, but
+  // not at 0.9 (docs/tabulate.md, session 11), and at the end of the grid there is no outward.
+  // Rows ascend in order, so a node reached this way is the start of the next.
+  for (Held& h : held) {
+    if (!h.emit) continue;
+    for (std::size_t w = 0; w < walkers.size(); ++w)
+      for (std::size_t j = 1; j < alpha.size(); ++j) {
+        if (h.state[w][j].size() > 0) continue;
+        std::size_t below = j - 1;
+        while (below > 0 && h.state[w][below].size() == 0) --below;
+        if (h.state[w][below].size() == 0) continue;  // nothing converged below
+        if (fail_ascent_ && fail_ascent_(h.column.theta_index, j)) continue;
+        MuscleState s;
+        if (from(*walkers[w], h.state[w][below], h.theta_deg, alpha[below], h.theta_deg, alpha[j], s) && s.converged) {
+          store(h.column.points[j], w, s);
+          h.state[w][j] = walkers[w]->model.solver().state();
+        }
+      }
+  }
   // Last resort for a node that no neighbour reached: the cold continuation from the reference
   // state, θ and α together, as `elbow muscle-force` solves it. Session 9's biceps without
   // contact had 22 such nodes in the full table (all converge cold); a node that fails this

@@ -111,6 +111,8 @@ class ColumnSolver {
   void fail_descents_for_testing(FailurePlan plan) { fail_descent_ = std::move(plan); }
   // Testing only: the last-resort cold solve of the nodes the plan names reports failure.
   void fail_cold_solves_for_testing(FailurePlan plan) { fail_cold_ = std::move(plan); }
+  // The ascents from the converged node below (after the walk back) at these nodes fail.
+  void fail_ascents_for_testing(FailurePlan plan) { fail_ascent_ = std::move(plan); }
   // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
@@ -127,7 +129,7 @@ class ColumnSolver {
   };
   int muscle_;
   std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
-  FailurePlan fail_descent_, fail_cold_;
+  FailurePlan fail_descent_, fail_cold_, fail_ascent_;
 };
 
 }  // namespace elbow::model

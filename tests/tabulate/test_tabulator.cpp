@@ -356,21 +356,24 @@ TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
 // descent of a lone column. A lowest-row node whose step from outward fails descends from the
 // node above; a node of another row whose descent fails is retried from the next node outward
 // (θ + 1 step, same α); a failure in the outermost column is retried from one extra chain step
-// beyond the segment, or stays not converged at the end of the grid; and a segment resumed
-// after its first column repeats the run exactly.
+// beyond the segment, or at the end of the grid ascends from the converged node below it, or
+// else stays not converged; and a segment resumed after its first column repeats the run
+// exactly.
 TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   const LoadedModel model = load_model_config(model_);
   const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
   const std::vector<double> theta_axis{60.0, 62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.2, 0.4};
   const std::vector<int> indices{0, 1, 2, 3};
-  // cold_too: the named nodes' last-resort cold solves fail as well.
+  // cold_too, ascent_too: the named nodes' ascents from below and last-resort cold solves fail
+  // as well.
   const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted,
-                       int outer_index = -1, bool cold_too = true) {
+                       int outer_index = -1, bool cold_too = true, bool ascent_too = true) {
     ColumnSolver solver(model.config, 1, reference);
     if (!failing.empty()) {
       const ColumnSolver::FailurePlan plan = [&](int i, std::size_t j) { return failing.count({i, j}) > 0; };
       solver.fail_descents_for_testing(plan);
       if (cold_too) solver.fail_cold_solves_for_testing(plan);
+      if (ascent_too) solver.fail_ascents_for_testing(plan);
     }
     std::vector<ColumnResult> out;
     ColumnOutputs o;
@@ -432,6 +435,12 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   ASSERT_EQ(cold.size(), 4u);
   for (const auto& [k, j] : outermost) same_state(cold[3].points[j], plain[3].points[j], "cold", 3, j);
   EXPECT_EQ(encode_column(cold[0]), encode_column(outer[0]));
+  // Before that, the ascent: at the end of the grid (3, 2) descends from (3, 3) and is made to
+  // fail; (3, 1) and (3, 0) still descend from (3, 3), and (3, 2) is reached from (3, 1).
+  const std::vector<ColumnResult> ascended = run({{3, 2}}, all, -1, true, false);
+  ASSERT_EQ(ascended.size(), 4u);
+  for (std::size_t j = 0; j < alpha.size(); ++j) same_state(ascended[3].points[j], plain[3].points[j], "ascent", 3, j);
+  EXPECT_GT(ascended[3].points[2].newton_iterations, 0);
 
   // A failed node that nothing reaches leaves the row below to descend from the nearest
   // converged node above it: (2, 2) fails with (3, 2), and (2, 1), whose step from (3, 1) is
