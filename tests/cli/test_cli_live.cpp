@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli_run.hpp"
+#include "tests/coarse_model_text.hpp"
 #include "tests/scratch_dir.hpp"
 
 namespace {
@@ -53,10 +53,7 @@ const std::string& paper_table() {
 const std::string& coarse_model() {
   static const std::string path = [] {
     std::string text = elbow::cli_test::slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
-    // With zone-aligned cells (cells_along_zones) use 8 along, [1, 1, 1, 3, 1, 1]: with one
-    // element per segment the biceps near 60° had neighbouring equilibria 0.08 N apart, and a
-    // secant path and a cold solve reached roots 0.009° apart (session 10).
-    text = std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
+    text = elbow::testing::coarse_model_text(text);
     const std::string contact_on = "[contact]\nenabled = true";
     const std::size_t at = text.find(contact_on);
     EXPECT_NE(at, std::string::npos);

@@ -18,6 +18,7 @@
 #include "equilibrium/table_file.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/tabulator.hpp"
+#include "tests/coarse_model_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -75,7 +76,7 @@ class TabulateCli : public ::testing::Test {
     fs::create_directories(*dir_);
     model_ = new std::string((*dir_ / "coarse.toml").string());
     const std::string text = slurp(std::string(ELBOW_SOURCE_DIR) + "/data/upper_limb.toml");
-    std::ofstream(*model_) << std::regex_replace(text, std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
+    std::ofstream(*model_) << elbow::testing::coarse_model_text(text);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);

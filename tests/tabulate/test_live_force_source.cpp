@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <regex>
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -21,6 +20,7 @@
 #include "tabulate/live_force_source.hpp"
 #include "tabulate/muscle_model.hpp"
 #include "tabulate/tabulate_run.hpp"
+#include "tests/coarse_model_text.hpp"
 #include "tests/scratch_dir.hpp"
 #include "tests/tabulate/model_text.hpp"
 
@@ -43,8 +43,7 @@ const elbow::testing::ScratchDir& scratch() {
 const std::string& coarse_model_path() {
   static const std::string path = [] {
     const std::string p = scratch().file("coarse.toml");
-    std::ofstream(p) << std::regex_replace(model::testing::default_text(), std::regex(R"(cells = \[[0-9, ]+\])"),
-                                           "cells = [3, 1, 6]");
+    std::ofstream(p) << elbow::testing::coarse_model_text(model::testing::default_text());
     return p;
   }();
   return path;

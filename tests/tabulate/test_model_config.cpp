@@ -96,9 +96,16 @@ TEST(ModelConfig, TissueZonesAreOptionalAndChecked) {
             std::string::npos);
   // Zones per Gauss point allow any cell count; zones per element need the odd count that
   // gives the fat and the aponeurosis a central element.
-  const std::string even = std::regex_replace(default_text(), std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  const auto doubled = [](std::string text) {  // every count doubled: 6 × 6 × 32
+    text = std::regex_replace(text, std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+    text = std::regex_replace(text, std::regex("cells_along_zones = \\[1, 2, 2, 8, 2, 1\\]"),
+                              "cells_along_zones = [2, 4, 4, 16, 4, 2]");
+    return std::regex_replace(text, std::regex("cells_along_zones = \\[2, 2, 2, 6, 2, 2\\]"),
+                              "cells_along_zones = [4, 4, 4, 12, 4, 4]");
+  };
+  const std::string even = doubled(default_text());
   EXPECT_EQ(elbow::model::testing::parse_error(even), "");
-  const std::string even_old = std::regex_replace(without, std::regex("cells = \\[3, 3, 16\\]"), "cells = [6, 6, 32]");
+  const std::string even_old = doubled(without);
   EXPECT_NE(elbow::model::testing::parse_error(even_old).find("need an odd element count"), std::string::npos);
 }
 

@@ -17,8 +17,12 @@ namespace {
 
 ModelConfig coarse_model() {
   ModelConfig c = load_model_config(default_model_path()).config;
-  c.biceps.geometry.cells = {3, 1, 8};  // odd across: two heads with fat between
-  c.triceps.geometry.cells = {3, 1, 8};
+  // tests/coarse_model_text.hpp's mesh: odd across (two heads with fat between), one element
+  // per zone segment along and three in the belly.
+  for (MuscleConfig* m : {&c.biceps, &c.triceps}) {
+    m->geometry.cells = {3, 1, 8};
+    m->geometry.cells_along_zones = {1, 1, 1, 3, 1, 1};
+  }
   return c;
 }
 

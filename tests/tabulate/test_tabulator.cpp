@@ -20,6 +20,7 @@
 #include "tabulate/model_changes.hpp"
 #include "tabulate/tabulate_run.hpp"
 #include "tabulate/tabulator.hpp"
+#include "tests/coarse_model_text.hpp"
 
 using namespace elbow::model;
 namespace fs = std::filesystem;
@@ -31,10 +32,8 @@ std::string read_text(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The shipped model on a coarse mesh (odd across for the fat between the heads).
-std::string coarse_model_text() {
-  return std::regex_replace(read_text(default_model_path()), std::regex(R"(cells = \[[0-9, ]+\])"), "cells = [3, 1, 6]");
-}
+// The shipped model on the coarse mesh of tests/coarse_model_text.hpp.
+std::string coarse_model_text() { return elbow::testing::coarse_model_text(read_text(default_model_path())); }
 
 class Tabulator : public ::testing::Test {
  protected:
@@ -103,7 +102,7 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
   EXPECT_EQ(t1.model_sha256, model.sha256);
   EXPECT_EQ(t1.model_config, model.text);
   EXPECT_EQ(t1.lever_arms.source, "paper-polynomial");
-  EXPECT_EQ(t1.biceps.n_elements, 3 * 1 * 6);
+  EXPECT_EQ(t1.biceps.n_elements, 3 * 1 * 8);
 
   // Each node equals an ordinary continuation θ₀, α = 0 → (θ, α₀) → (θ, α₁) → … (another path
   // than the tabulator's chain at α = 0.2 descending): the same equilibrium to solver precision.
