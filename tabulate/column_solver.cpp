@@ -367,8 +367,12 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
         while (below > 0 && h.state[w][below].size() == 0) --below;
         if (h.state[w][below].size() == 0) continue;  // nothing converged below
         if (fail_ascent_ && fail_ascent_(h.column.theta_index, j)) continue;
-        MuscleState s;
-        if (from(*walkers[w], h.state[w][below], h.theta_deg, alpha[below], h.theta_deg, alpha[j], s) && s.converged) {
+        // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
+        // resumed after some of its columns were emitted holds only the rest, and its ascents
+        // must not depend on those the full run made before them.
+        if (!walkers[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha[below])) continue;
+        const MuscleState s = walkers[w]->model.solve(h.theta_deg, alpha[j]);
+        if (s.converged) {
           store(h.column.points[j], w, s);
           h.state[w][j] = walkers[w]->model.solver().state();
         }
