@@ -14,9 +14,9 @@ struct VtuFields {
   std::vector<double> contact_pressure_MPa;  // per node (empty: not written)
 };
 
-// Contact pressure per node for display: |t| at the face Gauss point nearest to each node of
-// every contact face (the 3×3 points and the 3×3 face nodes share their tensor index), the
-// largest where faces meet; zero off the contact surface or with contact off.
+// Contact pressure per node for display: the largest |t| of the 5×5 face Gauss points that
+// lie nearest to each node of every contact face (fe::nearest_face_node), and the largest
+// where faces meet; zero off the contact surface or with contact off.
 std::vector<double> nodal_contact_pressure_MPa(const fe::StaticSolver& solver);
 
 // Writes atomically (temp file + rename). Throws elbow::InputError if the path is unwritable.
