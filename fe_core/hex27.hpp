@@ -38,7 +38,8 @@ struct GaussRule27 {
 };
 const GaussRule27& gauss_rule27();
 
-// 1D three-point Gauss–Legendre abscissae and weights on [−1, 1], for surface rules.
+// 1D three-point Gauss–Legendre abscissae and weights on [−1, 1] (of the volume rule; contact
+// faces use five points per direction, fe_core/contact.cpp).
 constexpr std::array<double, 3> gauss3_points{-0.7745966692414833770, 0.0, 0.7745966692414833770};
 constexpr std::array<double, 3> gauss3_weights{5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
 
