@@ -18,10 +18,10 @@ namespace {
 ModelConfig coarse_model() {
   ModelConfig c = load_model_config(default_model_path()).config;
   // tests/coarse_model_text.hpp's mesh: odd across (two heads with fat between), one element
-  // per zone segment along and three in the belly.
+  // per tendon and transition segment along, two before the belly and two in it.
   for (MuscleConfig* m : {&c.biceps, &c.triceps}) {
     m->geometry.cells = {3, 1, 8};
-    m->geometry.cells_along_zones = {1, 1, 1, 3, 1, 1};
+    m->geometry.cells_along_zones = {1, 1, 2, 2, 1, 1};
   }
   return c;
 }
