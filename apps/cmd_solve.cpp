@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
-#include "apps/force_setup.hpp"
+#include "apps/solve_backend.hpp"
+#include "equilibrium/answer_json.hpp"
 #include "equilibrium/csv_table.hpp"
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
-#include "equilibrium/predictor_corrector.hpp"
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 
@@ -79,118 +79,9 @@ SolveOptions options_from(const CommonFlags& f) {
   return o;
 }
 
-// What a `solve` runs on: the table (with live-FE fallback when a model is known), or with
-// --live the predictor-corrector (the table predicts, live FE corrects).
-class Backend {
- public:
-  explicit Backend(const CommonFlags& f) {
-    const ForceSetup setup = load_force_setup({f.table, f.model, f.live});
-    if (f.beyond_grid && !setup.model)
-      throw InputError("--beyond-grid needs a model to solve live off the grid (--model FILE.toml)");
-    if (f.beyond_grid && f.no_live_fallback)
-      throw InputError("--beyond-grid needs live FE off the grid; it excludes --no-live-fallback");
-    if (f.live)
-      live_ = std::make_unique<PredictorCorrector>(table_engine(setup), live_engine(setup));
-    else
-      engine_ = setup.model && !f.no_live_fallback ? fallback_engine(setup) : table_engine(setup);
-  }
-  Answer forward(const ForwardQuery& q, const SolveOptions& o) const {
-    return live_ ? live_->forward(q, o) : engine_->forward(q, o);
-  }
-  Answer inverse(const InverseQuery& q, const SolveOptions& o) const {
-    return live_ ? live_->inverse(q, o) : engine_->inverse(q, o);
-  }
-  Answer state(const StateQuery& q, const SolveOptions& o) const {
-    return live_ ? live_->state(q, o) : engine_->state(q, o);
-  }
-  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& o) const {
-    return live_ ? live_->series(steps, o) : engine_->series(steps, o);
-  }
-
- private:
-  std::shared_ptr<const Engine> engine_;
-  std::unique_ptr<PredictorCorrector> live_;
-};
-
-// The key of the solved quantity (and of the history's x column): θ, the inverse's α, or F.
-const char* solved_key(const Answer& a) {
-  switch (a.scenario) {
-    case Scenario::inverse: return "alpha";
-    case Scenario::state: return "force_N";
-    case Scenario::forward:
-    case Scenario::series: return "theta_deg";
-  }
-  return "?";
-}
-
-double solved_value(const Answer& a) {
-  switch (a.scenario) {
-    case Scenario::inverse: return *a.muscle == Muscle::biceps ? a.alpha_b : a.alpha_t;
-    case Scenario::state: return a.force_N;
-    case Scenario::forward:
-    case Scenario::series: return a.theta_deg;
-  }
-  return a.theta_deg;
-}
-
-json to_json(const Answer& a) {
-  json j;
-  j["scenario"] = scenario_name(a.scenario);
-  j["method"] = a.method;
-  if (a.t) j["t"] = *a.t;
-  if (a.muscle) {
-    j["muscle"] = muscle_name(*a.muscle);
-    j["alpha"] = solved_value(a);
-  }
-  j["theta_deg"] = a.theta_deg;
-  j["alpha_b"] = a.alpha_b;
-  j["alpha_t"] = a.alpha_t;
-  j["force_N"] = a.force_N;
-  j["moment_Nmm"] = a.moment_Nmm;
-  const bool inverse = a.scenario == Scenario::inverse;
-  j[inverse ? "dM_dalpha_Nmm" : (a.scenario == Scenario::state ? "dM_dF_mm" : "dM_dtheta_Nmm_per_deg")] = a.slope;
-  j["iterations"] = a.iterations;
-  j["converged"] = a.converged;
-  j["trusted"] = a.trusted;
-  j["source"] = a.source;
-  j["fe_solves"] = a.fe_solves;
-  j["wall_s"] = a.wall_s;
-  if (a.prediction) {
-    const Prediction& p = *a.prediction;
-    j["prediction"] = {{"converged", p.converged}};
-    if (p.converged)
-      j["prediction"].update({{solved_key(a), p.value}, {"slope", p.slope}, {"iterations", p.iterations},
-                              {"trusted", p.trusted}, {"wall_s", p.wall_s}});
-  }
-  j["biceps_force_N"] = a.biceps_force_N;
-  j["triceps_force_N"] = a.triceps_force_N;
-  j["lever_arms_mm"] = {{"biceps", a.biceps_lever_mm}, {"triceps", a.triceps_lever_mm}, {"force", a.force_lever_mm}};
-  j["error_estimate"] = a.error_estimate;
-  j["error_estimate_moment_Nmm"] = a.error_estimate_moment_Nmm;
-  if (!a.history.empty()) {
-    json h = json::array();
-    for (const auto& r : a.history)
-      h.push_back({{"i", r.i},
-                   {solved_key(a), r.x},
-                   {"triceps_force_N", r.triceps_force_N},
-                   {"biceps_force_N", r.biceps_force_N},
-                   {"moment_Nmm", r.moment_Nmm},
-                   {"slope", r.slope}});
-    j["history"] = h;
-  }
-  if (a.method == method_name(Method::interp)) {
-    json roots = json::array();
-    for (const auto& r : a.roots) {
-      json o = {{solved_key(a), r.x},
-                {"moment_Nmm", r.moment_Nmm},
-                {"slope", r.slope},
-                {"trusted", r.trusted}};
-      if (!inverse) o["stable"] = r.stable;
-      roots.push_back(o);
-    }
-    j["roots"] = roots;
-  }
-  return j;
+// What a `solve` runs on, from its flags.
+SolveBackend backend_from(const CommonFlags& f) {
+  return SolveBackend(load_force_setup({f.table, f.model, f.live}), {f.live, f.no_live_fallback, f.beyond_grid});
 }
 
 void print_text(const Answer& a) {
@@ -222,7 +113,7 @@ void print_text(const Answer& a) {
 void emit_single(const Answer& a, const CommonFlags& f) {
   if (!a.converged) throw NotConverged(scenario_name(a.scenario) + " (" + a.method + "): " + a.message);
   if (f.json)
-    std::cout << to_json(a).dump(2) << "\n";
+    std::cout << answer_to_json(a).dump(2) << "\n";
   else
     print_text(a);
 }
@@ -244,7 +135,7 @@ const char* kCsvColumns =
 
 void emit_row(const Answer& a, bool as_json) {
   if (as_json) {
-    std::cout << to_json(a).dump() << "\n";
+    std::cout << answer_to_json(a).dump() << "\n";
     return;
   }
   if (a.t) std::printf("%.9g,", *a.t);  // not std::to_string: its fixed 6 decimals print t = 1e-7 as 0.000000
@@ -313,7 +204,7 @@ void register_forward(CLI::App* solve) {
   at->excludes(bo);
   fo->excludes(bo);
   cmd->callback([=] {
-    const Backend engine(*f);
+    const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
     if (!batch->empty()) {
       const CsvTable csv = CsvTable::read(*batch);
@@ -353,7 +244,7 @@ void register_inverse(CLI::App* solve) {
     if (solved->count())
       throw InputError(std::string(solved->get_name()) + " is what --muscle " + *muscle + " solves for; give the other "
                        "muscle's activation (and --alpha1 for the start)");
-    const Backend engine(*f);
+    const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
     if (!bo->empty()) {
@@ -380,7 +271,7 @@ void register_state(CLI::App* solve) {
   cmd->add_option("--theta", q->theta_deg, "elbow angle, deg")->required();
   cmd->add_option("--alpha-b", q->alpha_b, "biceps activation")->required();
   cmd->add_option("--alpha-t", q->alpha_t, "triceps activation")->required();
-  cmd->callback([=] { emit_single(Backend(*f).state(*q, options_from(*f)), *f); });
+  cmd->callback([=] { emit_single(backend_from(*f).state(*q, options_from(*f)), *f); });
 }
 
 void register_series(CLI::App* solve) {
@@ -396,7 +287,7 @@ void register_series(CLI::App* solve) {
     std::vector<SeriesStep> steps;
     for (std::size_t r = 0; r < csv.size(); ++r)
       steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
-    const Backend engine(*f);
+    const SolveBackend engine = backend_from(*f);
     const auto answers = engine.series(steps, options_from(*f));
     if (!f->json) std::printf("t,%s\n", kCsvColumns);
     for (const auto& a : answers) {

@@ -1,0 +1,32 @@
+#include "apps/solve_backend.hpp"
+
+#include "fe_core/errors.hpp"
+
+namespace elbow::app {
+
+SolveBackend::SolveBackend(const ForceSetup& setup, const BackendChoice& choice) {
+  if (choice.beyond_grid && !setup.model)
+    throw InputError("--beyond-grid needs a model to solve live off the grid (--model FILE.toml)");
+  if (choice.beyond_grid && choice.no_live_fallback)
+    throw InputError("--beyond-grid needs live FE off the grid; it excludes --no-live-fallback");
+  if (choice.live)
+    live_ = std::make_shared<const eq::PredictorCorrector>(table_engine(setup), live_engine(setup));
+  else
+    engine_ = setup.model && !choice.no_live_fallback ? fallback_engine(setup) : table_engine(setup);
+}
+
+eq::Answer SolveBackend::forward(const eq::ForwardQuery& q, const eq::SolveOptions& o) const {
+  return live_ ? live_->forward(q, o) : engine_->forward(q, o);
+}
+eq::Answer SolveBackend::inverse(const eq::InverseQuery& q, const eq::SolveOptions& o) const {
+  return live_ ? live_->inverse(q, o) : engine_->inverse(q, o);
+}
+eq::Answer SolveBackend::state(const eq::StateQuery& q, const eq::SolveOptions& o) const {
+  return live_ ? live_->state(q, o) : engine_->state(q, o);
+}
+std::vector<eq::Answer> SolveBackend::series(const std::vector<eq::SeriesStep>& steps,
+                                             const eq::SolveOptions& o) const {
+  return live_ ? live_->series(steps, o) : engine_->series(steps, o);
+}
+
+}  // namespace elbow::app

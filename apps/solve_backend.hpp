@@ -1,0 +1,36 @@
+#pragma once
+// What an equilibrium query runs on, shared by `elbow solve`, the lookup service and the
+// Python module: the table (with live-FE fallback when a model is known), or the
+// predictor-corrector (the table predicts, live FE corrects; `--live`).
+#include <memory>
+#include <vector>
+
+#include "apps/force_setup.hpp"
+#include "equilibrium/engine.hpp"
+#include "equilibrium/predictor_corrector.hpp"
+
+namespace elbow::app {
+
+struct BackendChoice {
+  bool live = false;              // whole equilibrium on live FE, the table as predictor
+  bool no_live_fallback = false;  // never solve FE: untrusted table data is an error
+  bool beyond_grid = false;       // iterates may leave the table's grid (needs a model)
+};
+
+class SolveBackend {
+ public:
+  // Throws InputError for a choice the setup cannot serve (beyond_grid without a model, or
+  // together with no_live_fallback).
+  SolveBackend(const ForceSetup& setup, const BackendChoice& choice);
+
+  eq::Answer forward(const eq::ForwardQuery& q, const eq::SolveOptions& o) const;
+  eq::Answer inverse(const eq::InverseQuery& q, const eq::SolveOptions& o) const;
+  eq::Answer state(const eq::StateQuery& q, const eq::SolveOptions& o) const;
+  std::vector<eq::Answer> series(const std::vector<eq::SeriesStep>& steps, const eq::SolveOptions& o) const;
+
+ private:
+  std::shared_ptr<const eq::Engine> engine_;
+  std::shared_ptr<const eq::PredictorCorrector> live_;
+};
+
+}  // namespace elbow::app
