@@ -28,6 +28,8 @@ struct CalibrateOptions {
   std::string paper = ELBOW_PAPER_TABLES;
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
+  int global_evaluations = model::CalibrationOptions{}.global_evaluations;
+  bool no_contact = false;  // fit without contact (faster; the table has contact)
   double reference_weight = model::CalibrationOptions{}.reference_weight;
   bool max_evaluations_given = false;  // --lever-arms keeps its own default (LeverArmFitOptions) unless given
   std::string check_theta = "10:150:10", check_alpha = "0:1:0.1";
@@ -136,23 +138,26 @@ void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loade
   if (opt.json) std::printf("%s\n", out.dump(2).c_str());
 }
 
-// Shape checks of issue 3: B decreasing in θ, T peaking between 105° and 125° (at α = 1).
-nlohmann::json shape_of(const model::Comparison& c, const std::string& muscle) {
-  std::vector<std::pair<double, double>> at_full;  // (θ, F) at α = 1
-  for (const auto& p : c.points)
-    if (p.alpha == 1.0) at_full.emplace_back(p.theta_deg, p.model_N);
-  std::sort(at_full.begin(), at_full.end());
-  if (muscle == "biceps") {
-    bool decreasing = true;
-    for (std::size_t i = 1; i < at_full.size(); ++i) decreasing = decreasing && at_full[i].second < at_full[i - 1].second;
-    return {{"biceps_decreasing_in_theta_at_alpha_1", decreasing}};
-  }
-  const auto peak = std::max_element(at_full.begin(), at_full.end(),
-                                     [](const auto& a, const auto& b) { return a.second < b.second; });
-  return {{"triceps_peak_theta_deg_at_alpha_1", peak == at_full.end() ? 0.0 : peak->first}};
+// MODEL.md §8: the column figures and the shape features of a comparison grid.
+nlohmann::json metric_json(const model::Comparison& c) {
+  const model::ColumnErrors e = model::column_errors(c);
+  const model::ShapeFeatures f = model::shape_features(c);
+  nlohmann::json columns = nlohmann::json::array();
+  for (std::size_t j = 0; j < e.alpha.size(); ++j) columns.push_back({{"alpha", e.alpha[j]}, {"e", e.e[j]}});
+  return {{"passive", e.passive},
+          {"active", e.active},
+          {"mean_alpha_ge_0_5", e.mean_high},
+          {"columns", columns},
+          {"shape",
+           {{"theta_rises", f.theta_rises},
+            {"alpha_falls", f.alpha_falls},
+            {"passive_at_max_theta_N", f.at_max_theta_passive_N},
+            {"passive_ratio_90_10", f.passive_ratio},
+            {"peak_theta_deg_alpha_1", f.peak_theta_deg},
+            {"peak_N_alpha_1", f.peak_N}}}};
 }
 
-nlohmann::json comparison_json(const model::Comparison& c, const std::string& muscle) {
+nlohmann::json comparison_json(const model::Comparison& c) {
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& p : c.points)
     pts.push_back({{"theta_deg", p.theta_deg}, {"alpha", p.alpha}, {"paper_N", p.paper_N}, {"model_N", p.model_N},
@@ -160,7 +165,7 @@ nlohmann::json comparison_json(const model::Comparison& c, const std::string& mu
   return {{"n_points", c.points.size()},           {"rms_relative", c.rms_relative},
           {"max_relative", c.max_relative},        {"n_failed", c.n_failed},
           {"mean_stretch_all_points", c.mean_stretch_all}, {"mean_stretch_muscle", c.mean_stretch_muscle},
-          {"wall_s", c.wall_s},                    {"shape", shape_of(c, muscle)},
+          {"wall_s", c.wall_s},                    {"metric", metric_json(c)},
           {"points", pts}};
 }
 
@@ -170,12 +175,19 @@ nlohmann::json reference_json(const model::ComparisonPoint& p) {
 }
 
 void print_comparison(const std::string& muscle, const model::Comparison& c) {
-  std::printf("%s: %zu points, RMS relative deviation %.1f %%, max %.1f %%, %d not converged, %.0f s\n", muscle.c_str(),
-              c.points.size(), 100 * c.rms_relative, 100 * c.max_relative, c.n_failed, c.wall_s);
+  std::printf("%s: %zu points, %d not converged, %.0f s\n", muscle.c_str(), c.points.size(), c.n_failed, c.wall_s);
+  const model::ColumnErrors e = model::column_errors(c);
+  std::printf("  MODEL.md 8 column metric: passive %.3f, active %.3f, mean over alpha >= 0.5 %.3f\n  e_j:", e.passive,
+              e.active, e.mean_high);
+  for (std::size_t j = 0; j < e.alpha.size(); ++j) std::printf(" %g: %.3f", e.alpha[j], e.e[j]);
+  std::printf("\n");
+  const model::ShapeFeatures f = model::shape_features(c);
+  std::printf("  shape: F rises with theta at %d places, falls with alpha at %d; F(max theta, 0) = %.1f N; "
+              "F(90, 0)/F(10, 0) = %.3f; alpha = 1 peaks at %.0f deg, %.1f N\n",
+              f.theta_rises, f.alpha_falls, f.at_max_theta_passive_N, f.passive_ratio, f.peak_theta_deg, f.peak_N);
   if (std::isfinite(c.mean_stretch_all))
-    std::printf("  mean fibre stretch at theta_0, alpha 0: %.4f (all points), %.4f (muscle tissue)\n", c.mean_stretch_all,
-                c.mean_stretch_muscle);
-  std::printf("  %s\n", shape_of(c, muscle).dump().c_str());
+    std::printf("  mean fibre stretch at theta_0, alpha 0: %.4f (muscle tissue), %.4f (all points)\n",
+                c.mean_stretch_muscle, c.mean_stretch_all);
 }
 
 }  // namespace
@@ -194,6 +206,10 @@ void register_calibrate_command(CLI::App& app) {
       cmd->add_option("--reference-weight", opt->reference_weight,
                       "weight of the reference state (MODEL.md §8, theta 70 deg) in the fit's objective; 0 drops it")
           ->capture_default_str();
+  cmd->add_option("--global-evaluations", opt->global_evaluations,
+                  "evaluations of the global CRS2 stage before BOBYQA (0: none)")
+      ->capture_default_str();
+  cmd->add_flag("--no-contact", opt->no_contact, "fit without muscle-humerus contact (faster)");
   cmd->add_flag("--write", opt->write, "write the calibrated values into the model file");
   cmd->add_flag("--check", opt->check, "only compare the current model with the paper on the --theta x --alpha grid");
   cmd->add_option("--theta", opt->check_theta, "--check: theta axis (start:stop:step or a list)")->capture_default_str();
@@ -210,6 +226,7 @@ void register_calibrate_command(CLI::App& app) {
     for (const auto& m : opt->muscles)
       if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
     if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
+    if (opt->global_evaluations < 0) throw InputError("--global-evaluations must be at least 0");
     if (!(opt->reference_weight >= 0.0) || !std::isfinite(opt->reference_weight))
       throw InputError("--reference-weight must be a finite number >= 0");
     if (ref_weight->count() > 0 && (opt->check || opt->lever_arms))
@@ -251,7 +268,7 @@ void register_calibrate_command(CLI::App& app) {
         });
       }
       for (std::size_t i = 0; i < n; ++i) {
-        if (opt->json) out[opt->muscles[i]] = comparison_json(results[i], opt->muscles[i]);
+        if (opt->json) out[opt->muscles[i]] = comparison_json(results[i]);
         else print_comparison(opt->muscles[i], results[i]);
       }
       if (opt->json) std::printf("%s\n", out.dump(2).c_str());
@@ -259,6 +276,8 @@ void register_calibrate_command(CLI::App& app) {
     }
     model::CalibrationOptions co;
     co.max_evaluations = opt->max_evaluations;
+    co.global_evaluations = opt->global_evaluations;
+    co.contact = !opt->no_contact;
     co.reference_weight = opt->reference_weight;
     std::vector<model::CalibrationResult> results(n);
     run_per_muscle(n, [&](std::size_t i) { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
@@ -268,17 +287,20 @@ void register_calibrate_command(CLI::App& app) {
       const model::MuscleConfig calibrated = model::apply_knobs(loaded.config.muscle(opt->muscles[i]), r.best);
       text = model::write_knobs_into(text, opt->muscles[i], calibrated);
       if (opt->json) {
-        out[opt->muscles[i]] = {{"lambda_pre", r.best.lambda_pre}, {"section_scale", r.best.section_scale},
+        out[opt->muscles[i]] = {{"stress_free_angle_deg", r.best.stress_free_angle_deg},
+                                {"fibre_slack", r.best.fibre_slack}, {"connective_tissue_share", r.best.connective_share},
+                                {"section_scale", r.best.section_scale},
                                 {"tendon_scale", r.best.tendon_scale},
                                 {"tendon_section_scale", r.best.tendon_section_scale}, {"objective", r.objective},
                                 {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
                                 {"reference_weight", co.reference_weight},
-                                {"fit", comparison_json(r.fit, opt->muscles[i])}};
+                                {"fit", comparison_json(r.fit)}};
         if (!r.reference.points.empty()) out[opt->muscles[i]]["reference"] = reference_json(r.reference.points[0]);
       } else {
-        std::printf("%s: lambda_pre %.4f, section scale %.4f, tendon scale %.4f, tendon section scale %.4f; objective %.4g "
-                    "after %d evaluations (%s)\n",
-                    opt->muscles[i].c_str(), r.best.lambda_pre, r.best.section_scale, r.best.tendon_scale,
+        std::printf("%s: theta_s %.3f deg, fibre slack %.4f, connective share %.4f, section scale %.4f, tendon scale "
+                    "%.4f, tendon section scale %.4f; objective %.4g after %d evaluations (%s)\n",
+                    opt->muscles[i].c_str(), r.best.stress_free_angle_deg, r.best.fibre_slack, r.best.connective_share,
+                    r.best.section_scale, r.best.tendon_scale,
                     r.best.tendon_section_scale, r.objective, r.n_evaluations, r.status.c_str());
         print_comparison(opt->muscles[i], r.fit);
         if (!r.reference.points.empty()) {

@@ -32,6 +32,7 @@ nlopt_algorithm to_nlopt(MinimizerAlgorithm a) {
     case MinimizerAlgorithm::bobyqa: return NLOPT_LN_BOBYQA;
     case MinimizerAlgorithm::nelder_mead: return NLOPT_LN_NELDERMEAD;
     case MinimizerAlgorithm::sbplx: return NLOPT_LN_SBPLX;
+    case MinimizerAlgorithm::crs2: return NLOPT_GN_CRS2_LM;
   }
   return NLOPT_LN_BOBYQA;
 }
@@ -56,6 +57,10 @@ MinimizerResult minimize_bounded(const Objective& f, std::vector<double> x0, con
   nlopt_set_ftol_abs(o, options.ftol_abs);
   nlopt_set_maxeval(o, options.max_evaluations);
   if (options.initial_step.size() == n) nlopt_set_initial_step(o, options.initial_step.data());
+  if (options.algorithm == MinimizerAlgorithm::crs2) {
+    nlopt_srand(options.seed);
+    if (options.population > 0) nlopt_set_population(o, options.population);
+  }
   MinimizerResult r;
   r.x = x0;
   const nlopt_result status = nlopt_optimize(o, r.x.data(), &r.f);

@@ -9,7 +9,9 @@
 
 namespace elbow::eq {
 
-enum class MinimizerAlgorithm { bobyqa, nelder_mead, sbplx };
+// crs2: NLopt's controlled random search with local mutation, a global stage over the whole
+// box (the calibration's, before BOBYQA: local fits alone ended in local minima).
+enum class MinimizerAlgorithm { bobyqa, nelder_mead, sbplx, crs2 };
 
 struct MinimizerOptions {
   MinimizerAlgorithm algorithm = MinimizerAlgorithm::bobyqa;
@@ -17,6 +19,8 @@ struct MinimizerOptions {
   double xtol_rel = 1e-8, xtol_abs = 0.0, ftol_rel = 0.0, ftol_abs = 0.0;
   int max_evaluations = 1000;
   std::vector<double> initial_step;  // empty: NLopt's default
+  unsigned population = 0;           // crs2's population; 0: NLopt's default, 10 (n + 1)
+  unsigned seed = 0;                 // crs2's random seed (fixed, so that a fit is repeatable)
 };
 
 struct MinimizerResult {

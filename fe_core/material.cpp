@@ -34,7 +34,7 @@ MuscleParams MuscleParams::triceps() {
   p.nu_desc = 4.0;
   p.lambda_opt = 1.30;
   p.S_max_MPa = 0.30;
-  p.lambda_pre_M = 1.0;
+  p.fibre_slack_M = 1.0;
   return p;
 }
 
@@ -55,7 +55,7 @@ MuscleParams MuscleParams::biceps() {
   p.nu_desc = 4.0;
   p.lambda_opt = 1.35;
   p.S_max_MPa = 0.30;
-  p.lambda_pre_M = 1.0;
+  p.fibre_slack_M = 1.0;
   return p;
 }
 
@@ -93,7 +93,9 @@ void MuscleParams::validate() const {
   require_pos("nu_desc", nu_desc);
   require_pos("lambda_opt", lambda_opt);
   require_nonneg("S_max_MPa", S_max_MPa);
-  require_pos("lambda_pre_M", lambda_pre_M);  // λ = λ_pre sqrt(I4) must stay > 0 (MODEL.md §4)
+  require_pos("fibre_slack_M", fibre_slack_M);  // λ = λ_s sqrt(I4) must stay > 0 (MODEL.md §4)
+  if (!(connective_share_M >= 0.0 && connective_share_M < 1.0))
+    throw elbow::InputError("connective_share_M must be in [0, 1), got " + std::to_string(connective_share_M));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -200,8 +202,8 @@ MuscleLaw::MuscleLaw(const MuscleParams& params, double alpha) : params_(params)
 }
 
 double MuscleLaw::fibre_stretch(const TissuePoint& point, const Mat3& C) const {
-  const double lambda_pre = 1.0 + point.gamma_M * (params_.lambda_pre_M - 1.0);  // MODEL.md §4
-  return lambda_pre * std::sqrt(point.a0.dot(C * point.a0));                      // MODEL.md §4
+  const double lambda_s = 1.0 + point.gamma_M * (params_.fibre_slack_M - 1.0);  // MODEL.md §4
+  return lambda_s * std::sqrt(point.a0.dot(C * point.a0));
 }
 
 namespace {
@@ -292,17 +294,18 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
 
   r.psi_MPa = c1 * (I1 * i3_13 - 3.0) + c2 * (I2 * i3_23 - 3.0);  // MODEL.md §3
 
-  // --- Fibre part through λ = λ_pre sqrt(I4) (MODEL.md §4):
-  // S_f = (λ_pre²/λ) g'(λ) M and ℂ_f = λ_pre⁴ (g''/λ² - g'/λ³) M⊗M (chain rule, dλ/dI4 = λ_pre²/(2λ)).
-  const double lambda_pre = 1.0 + gM * (p.lambda_pre_M - 1.0);  // MODEL.md §4
+  // --- Fibre part through λ = λ_s sqrt(I4) (MODEL.md §4):
+  // S_f = (λ_s²/λ) g'(λ) M and ℂ_f = λ_s⁴ (g''/λ² - g'/λ³) M⊗M (chain rule, dλ/dI4 = λ_s²/(2λ)).
+  const double lambda_s = 1.0 + gM * (p.fibre_slack_M - 1.0);  // MODEL.md §4
   const double I4 = point.a0.dot(C * point.a0);
-  const double lambda = lambda_pre * std::sqrt(I4);
+  const double lambda = lambda_s * std::sqrt(I4);
   r.fibre_stretch = lambda;
   const Mat3 M = point.a0 * point.a0.transpose();
   const Vec6 vM = to_voigt(M);
-  const double lp2 = lambda_pre * lambda_pre;
+  const double lp2 = lambda_s * lambda_s;
 
-  const double w_pas = 1.0 - point.gamma_ST;             // paper eq. 13
+  // Paper eq. 13, with the connective tissue in parallel (MODEL.md §4).
+  const double w_pas = (1.0 - point.gamma_ST) * (1.0 - p.connective_share_M * gM);
   const double w_act = w_pas * alpha_ * gM;              // paper eq. 13
   Mat6 D_fib = Mat6::Zero();
   if (w_pas != 0.0) {

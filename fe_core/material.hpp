@@ -25,17 +25,23 @@ inline constexpr int voigt_j[6] = {0, 1, 2, 1, 2, 2};
 // A symmetric tensor as a stress-like Voigt vector (no factor 2 on the shears).
 inline Vec6 to_voigt(const Mat3& A) { return {A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)}; }
 
-// Table 1 of the paper (MPa unless noted) plus the fibre pre-stretch of MODEL.md §4.
+// Table 1 of the paper (MPa unless noted) plus the fibre slack and connective-tissue share of
+// MODEL.md §4.
 struct MuscleParams {
   double c1_M_MPa, c2_M_MPa, c3_M_MPa, c4_M;  // muscle tissue
   double c1_T_MPa, c2_T_MPa, c3_T_MPa, c4_T;  // tendon tissue
   double dW_asc, dW_desc, nu_asc, nu_desc;    // force–length width/steepness
   double lambda_opt;                          // optimal fibre stretch
   double S_max_MPa;                           // maximal active stress
-  double lambda_pre_M = 1.0;                  // fibre pre-stretch of muscle tissue (MODEL.md §4)
+  // λ_s of muscle tissue: λ = λ_s(γM) sqrt(I4), λ_s(γM) = 1 + γM (λ_s − 1) (MODEL.md §4); below 1
+  // the fibres start slack in the stress-free mesh.
+  double fibre_slack_M = 1.0;
+  // Share s of muscle tissue that is isotropic connective tissue in parallel with the fibres
+  // (MODEL.md §4): the fibre terms weigh (1 − s γM), the matrix is everywhere.
+  double connective_share_M = 0.0;
 
-  static MuscleParams biceps();   // Table 1, biceps column, lambda_pre = 1
-  static MuscleParams triceps();  // Table 1, triceps column, lambda_pre = 1
+  static MuscleParams biceps();   // Table 1, biceps column, no slack, no connective share
+  static MuscleParams triceps();  // Table 1, triceps column, no slack, no connective share
   // Throws elbow::InputError naming the first offending parameter.
   void validate() const;
 };
@@ -49,13 +55,13 @@ struct TissuePoint {
 
 // Energy, stress and tangent split by contribution; the totals are what kernels use.
 struct MaterialResponse {
-  double psi_MPa = 0.0;   // total energy density Ψ_iso + (1-γST)(Ψ_pas + α γM Ψ_act)
+  double psi_MPa = 0.0;   // total energy density Ψ_iso + (1-γST)(1 - s γM)(Ψ_pas + α γM Ψ_act)
   Mat3 S = Mat3::Zero();  // total constitutive PK2 stress (MPa)
   Mat6 D = Mat6::Zero();  // total tangent in Voigt form (MPa), dS_v = D dE_v
-  // Contributions with their mixture weights included: S_passive carries (1-γST),
-  // S_active carries (1-γST) α γM, so S = S_iso + S_passive + S_active.
+  // Contributions with their mixture weights included: S_passive carries w = (1-γST)(1 - s γM),
+  // S_active carries w α γM, so S = S_iso + S_passive + S_active.
   Mat3 S_iso = Mat3::Zero(), S_passive = Mat3::Zero(), S_active = Mat3::Zero();
-  double fibre_stretch = 1.0;  // λ = λ_pre(γM) sqrt(I4)
+  double fibre_stretch = 1.0;  // λ = λ_s(γM) sqrt(I4)
 };
 
 // What evaluate() computes. The element needs neither the energy (its active part is a
@@ -75,7 +81,7 @@ class MuscleLaw {
   // gamma_M outside [0,1], gamma_ST not 0/1 or |a0| != 1 (1e-8): throws elbow::InputError.
   MaterialResponse evaluate(const TissuePoint& point, const Mat3& C, EvaluationRequest request = {}) const;
 
-  // Fibre stretch λ_pre(γM) sqrt(a0·C a0) without the full evaluation.
+  // Fibre stretch λ_s(γM) sqrt(a0·C a0) without the full evaluation.
   double fibre_stretch(const TissuePoint& point, const Mat3& C) const;
 
   const MuscleParams& params() const { return params_; }

@@ -146,16 +146,16 @@ ColumnResult decode_column(std::string_view bytes) {
 
 Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle, bool contact) {
   MuscleModel m(config, muscle, contact);
-  const MuscleState s = m.solve(config.reference_angle_deg, 0.0);
+  const MuscleState s = m.solve(m.stress_free_angle_deg(), 0.0);
   if (!s.converged)
-    throw NotConverged(muscle + ": reference state (pre-stretch at theta_0" + (contact ? "" : ", no contact") +
+    throw NotConverged(muscle + ": reference state (stress-free at theta_s" + (contact ? "" : ", no contact") +
                        ") failed: " + s.failure);
   return m.solver().state();
 }
 
 bool ColumnSolver::Walker::start() {
   chain = reference;
-  chain_theta = model.config().reference_angle_deg;
+  chain_theta = model.stress_free_angle_deg();
   chain_alpha = 0.0;
   return model.restart_at(chain, chain_theta, chain_alpha);
 }

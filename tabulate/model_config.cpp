@@ -181,7 +181,12 @@ fe::MuscleParams read_material(Section& s) {
   m.nu_desc = s.number("nu_desc", 1e-6, 100.0);
   m.lambda_opt = s.number("lambda_opt", 0.1, 10.0);
   m.S_max_MPa = s.number("S_max_MPa", 0.0, 100.0);
-  m.lambda_pre_M = s.number("lambda_pre", 0.5, 3.0);
+  // MODEL.md §4: fibres may start slack in the stress-free mesh, never pre-stretched.
+  if (s.has("lambda_pre"))
+    s.fail("lambda_pre", "is no longer a key: each muscle is meshed stress-free at [<muscle>.geometry] "
+                         "stress_free_angle_deg, with fibre_slack in [0.8, 1] (MODEL.md §4)");
+  m.fibre_slack_M = s.number("fibre_slack", 0.8, 1.0);
+  m.connective_share_M = s.number("connective_tissue_share", 0.0, 0.9);
   s.finish();
   m.validate();
   return m;
@@ -192,6 +197,7 @@ MuscleGeometry read_geometry(Section& s) {
   g.origin_mm = s.point("origin_mm");
   g.insertion_mm = s.point("insertion_mm");
   g.belly_control_mm = s.point("belly_control_mm");
+  g.stress_free_angle_deg = s.number("stress_free_angle_deg", kThetaMinDeg, kThetaMaxDeg);
   g.belly_half_axes_mm = s.numbers<2>("belly_half_axes_mm", 0.5, 100.0);
   g.tendon_half_axes_mm = s.numbers<2>("tendon_half_axes_mm", 0.5, 100.0);
   g.origin_tendon_fraction = s.number("origin_tendon_fraction", 0.0, 0.5);
@@ -368,7 +374,6 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
     n.max_cutbacks = s.integer("max_cutbacks", 0, 30);
     c.solver.max_theta_step_deg = s.number("max_theta_step_deg", 0.1, 140.0);
     c.solver.max_alpha_step = s.number("max_alpha_step", 0.01, 1.0);
-    c.solver.max_prestretch_step = s.number("max_prestretch_step", 0.01, 1.0);
     s.finish();
   }
   c.biceps = read_muscle(root, "biceps", source, canon, c.reference_angle_deg);

@@ -1,5 +1,5 @@
 #pragma once
-// The upper-limb model configuration (data/upper_limb.toml): materials, pre-stretch,
+// The upper-limb model configuration (data/upper_limb.toml): materials, stress-free postures,
 // geometry of bones and muscles, tissue zones, fibre angles, mesh resolution, contact
 // penalty, solver tolerances, forearm length and lever-arm source. Parsed once, validated
 // completely (unknown, missing, mistyped and out-of-range keys are errors naming the key),
@@ -31,6 +31,9 @@ struct MuscleGeometry {
   Vec3 origin_mm;            // centre of the origin area (fixed to the humerus / scapula)
   Vec3 insertion_mm;         // centre of the insertion area at θ₀ (moves with the forearm)
   Vec3 belly_control_mm;     // control point of the quadratic centreline between the two
+  // θ_s: the posture in which the muscle is meshed and stress-free, near its shortest length
+  // (MODEL.md §4); the mesh's insertion area is insertion_mm carried there by R_x(θ_s − θ₀).
+  double stress_free_angle_deg;
   std::array<double, 2> belly_half_axes_mm;   // cross-section semi-axes in the belly (medial–lateral, depth)
   std::array<double, 2> tendon_half_axes_mm;  // semi-axes at both tendon ends
   double origin_tendon_fraction;     // share of the length that is tendon at the origin (γ^M = 0)
@@ -73,7 +76,7 @@ struct LineOfAction {
 };
 
 struct MuscleConfig {
-  fe::MuscleParams material;  // Table 1 and λ_pre (MODEL.md §3–4)
+  fe::MuscleParams material;  // Table 1, fibre slack λ_s, connective share (MODEL.md §3–4)
   MuscleGeometry geometry;
   std::optional<LineOfAction> line_of_action;  // none: straight line between the attachment centroids
 };
@@ -88,13 +91,12 @@ struct SolverConfig {
   fe::NewtonOptions newton;
   double max_theta_step_deg;   // continuation step limits
   double max_alpha_step;
-  double max_prestretch_step;  // share of the pre-stretch ramp per step
 };
 
 enum class LeverArmSource { model_geometry, paper_polynomial };
 
 struct ModelConfig {
-  double reference_angle_deg;  // θ₀, the meshed posture (MODEL.md §1)
+  double reference_angle_deg;  // θ₀, where every scenario starts and insertion_mm is given (MODEL.md §1)
   double forearm_length_mm;    // L_F
   LeverArmSource lever_arm_source;
   fe::HumerusParams humerus;  // the rigid bone the muscles touch (MODEL.md §5–6)

@@ -150,4 +150,11 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
   return out;
 }
 
+MuscleMesh build_stress_free_mesh(const MuscleGeometry& g, double reference_angle_deg) {
+  MuscleGeometry posed = g;
+  const double turn = (g.stress_free_angle_deg - reference_angle_deg) * M_PI / 180.0;
+  posed.insertion_mm = Eigen::AngleAxisd(turn, Vec3::UnitX()) * g.insertion_mm;
+  return build_muscle_mesh(posed);
+}
+
 }  // namespace elbow::model

@@ -26,5 +26,8 @@ double body_position_at(const MuscleGeometry& g, double u);
 double muscle_fraction_at(const MuscleGeometry& g, double s);
 
 MuscleMesh build_muscle_mesh(const MuscleGeometry& g);
+// The mesh a muscle model solves on: swept with its insertion area at the stress-free posture
+// θ_s, i.e. insertion_mm (given at θ₀) carried by R_x(θ_s − θ₀) (MODEL.md §1, §4).
+MuscleMesh build_stress_free_mesh(const MuscleGeometry& g, double reference_angle_deg);
 
 }  // namespace elbow::model

@@ -52,12 +52,13 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
     : config_(config),
       name_(muscle),
       muscle_(config.muscle(muscle)),
-      mesh_(build_muscle_mesh(muscle_.geometry)),
-      theta_deg_(config.reference_angle_deg) {
+      mesh_(build_stress_free_mesh(muscle_.geometry, config.reference_angle_deg)),
+      theta_deg_(muscle_.geometry.stress_free_angle_deg) {
   std::vector<fe::DirichletSet> sets{{mesh_.origin_nodes}, {mesh_.insertion_nodes}};
-  fe::MuscleParams relaxed = muscle_.material;
-  relaxed.lambda_pre_M = 1.0;
-  solver_ = std::make_unique<fe::StaticSolver>(mesh_.mesh, sets, fe::MuscleLaw(relaxed, 0.0), config.solver.newton);
+  // The mesh is stress-free at θ_s, α = 0 with the slack fibres (MODEL.md §4): U = 0 is the
+  // converged start, with nothing to ramp in.
+  solver_ = std::make_unique<fe::StaticSolver>(mesh_.mesh, sets, fe::MuscleLaw(muscle_.material, 0.0),
+                                               config.solver.newton);
   if (contact && config.contact.enabled) {
     humerus_ = std::make_unique<fe::HumerusBone>(config.humerus);
     // MODEL.md §5: only the lateral surface can touch the bone; the end faces are attached.
@@ -71,7 +72,7 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
     // within the traction's onset band carries (almost) no force and is accepted.
     const Overlap overlap = deepest_reference_overlap(mesh_.mesh, faces, *humerus_);
     if (overlap.depth_mm > config.contact.onset_mm)
-      throw InputError(muscle + ": the mesh at theta_0 starts " + format_mm(overlap.depth_mm) +
+      throw InputError(muscle + ": the stress-free mesh at theta_s starts " + format_mm(overlap.depth_mm) +
                        " mm inside the humerus (at z = " + format_mm(overlap.X_mm.z()) +
                        " mm); move [" + muscle + ".geometry] origin_mm / belly_control_mm away from the bone or make the section smaller");
     solver_->set_contact(
@@ -79,28 +80,24 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
   }
 }
 
-fe::Load MuscleModel::load_at(double theta_deg, double alpha, double prestretch_share) const {
-  fe::MuscleParams p = muscle_.material;
-  // The pre-stretch is ramped in from 1 on the first solve (MODEL.md §4).
-  p.lambda_pre_M = 1.0 + prestretch_share * (muscle_.material.lambda_pre_M - 1.0);
-  // MODEL.md §1/§5: insertion carried by the forearm, x = R_x(θ − θ₀) X about the hinge.
-  const double turn = (theta_deg - config_.reference_angle_deg) * deg;
+fe::Load MuscleModel::load_at(double theta_deg, double alpha) const {
+  // MODEL.md §1/§5: insertion carried by the forearm, x = R_x(θ − θ_s) X about the hinge.
+  const double turn = (theta_deg - muscle_.geometry.stress_free_angle_deg) * deg;
   return fe::Load{{fe::identity_map(), fe::rigid_motion(Vec3::UnitX(), turn, Vec3::Zero(), Vec3::Zero())},
-                  fe::MuscleLaw(p, alpha)};
+                  fe::MuscleLaw(muscle_.material, alpha)};
 }
 
-bool MuscleModel::continue_to(double theta_deg, double alpha, double prestretch_share, MuscleState& st) {
-  const double t0 = theta_deg_, a0 = alpha_, p0 = prestretch_share_;
-  const double dt = theta_deg - t0, da = alpha - a0, dp = prestretch_share - p0;
-  if (dt == 0.0 && da == 0.0 && dp == 0.0) return true;
+bool MuscleModel::continue_to(double theta_deg, double alpha, MuscleState& st) {
+  const double t0 = theta_deg_, a0 = alpha_;
+  const double dt = theta_deg - t0, da = alpha - a0;
+  if (dt == 0.0 && da == 0.0) return true;
   // Largest path share per step allowed by the configured continuation limits.
   double step = 1.0;
   if (dt != 0.0) step = std::min(step, config_.solver.max_theta_step_deg / std::abs(dt));
   if (da != 0.0) step = std::min(step, config_.solver.max_alpha_step / std::abs(da));
-  if (dp != 0.0) step = std::min(step, config_.solver.max_prestretch_step / std::abs(dp));
   fe::NewtonOptions& opt = solver_->options();
   opt.initial_step = opt.max_step = step;
-  const fe::LoadFunction load = [&](double s) { return load_at(t0 + s * dt, a0 + s * da, p0 + s * dp); };
+  const fe::LoadFunction load = [&](double s) { return load_at(t0 + s * dt, a0 + s * da); };
   const fe::PathReport rep = solver_->solve_path(load, 0.0, 1.0);
   st.newton_iterations += rep.newton_iterations;
   st.load_steps += rep.n_steps;
@@ -109,7 +106,6 @@ bool MuscleModel::continue_to(double theta_deg, double alpha, double prestretch_
   // Track where the solver actually is (the last converged point of the path).
   theta_deg_ = t0 + rep.s_reached * dt;
   alpha_ = a0 + rep.s_reached * da;
-  prestretch_share_ = p0 + rep.s_reached * dp;
   if (!rep.converged) st.failure = rep.failure;
   return rep.converged;
 }
@@ -127,8 +123,7 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
     ok = false;
     st.failure = "the model's last restart did not converge; restart it at a converged state";
   }
-  if (ok && prestretch_share_ < 1.0) ok = continue_to(theta_deg_, alpha_, 1.0, st);
-  if (ok) ok = continue_to(theta_deg, alpha, 1.0, st);
+  if (ok) ok = continue_to(theta_deg, alpha, st);
   st.converged = ok;
   st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return measure(std::move(st));
@@ -137,12 +132,11 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
 bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha) {
   check_state_input(theta_deg, alpha);
   solver_->set_state(U);
-  solver_->apply_load(load_at(theta_deg, alpha, 1.0));
+  solver_->apply_load(load_at(theta_deg, alpha));
   // One assembly and factorisation at U: refreshes the residual (reactions) and the LU.
   const fe::NewtonReport rep = solver_->newton();
   theta_deg_ = theta_deg;
   alpha_ = alpha;
-  prestretch_share_ = 1.0;
   at_equilibrium_ = rep.converged;
   return rep.converged;
 }
@@ -150,11 +144,10 @@ bool MuscleModel::restart_at(const Eigen::VectorXd& U, double theta_deg, double 
 void MuscleModel::continue_from(const Eigen::VectorXd& U, double theta_deg, double alpha) {
   check_state_input(theta_deg, alpha);
   // Load first, so that the residual set_state assembles is that of U under this (θ, α).
-  solver_->apply_load(load_at(theta_deg, alpha, 1.0));
+  solver_->apply_load(load_at(theta_deg, alpha));
   solver_->set_state(U, true);
   theta_deg_ = theta_deg;
   alpha_ = alpha;
-  prestretch_share_ = 1.0;
   at_equilibrium_ = true;
 }
 

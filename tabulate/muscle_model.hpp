@@ -1,8 +1,9 @@
 #pragma once
 // One muscle of the upper-limb model driven by the elbow angle θ and activation α
-// (MODEL.md §5): origin area fixed, insertion area moved rigidly by R_x(θ − θ₀) about the
-// hinge axis. A state is reached by continuation from the current one (initially the
-// reference θ₀, α = 0, after ramping in the fibre pre-stretch), warm-starting each step.
+// (MODEL.md §5): origin area fixed, insertion area moved rigidly by R_x(θ − θ_s) about the
+// hinge axis from the muscle's stress-free posture θ_s (MODEL.md §4). A state is reached by
+// continuation from the current one (initially the stress-free mesh itself at θ_s, α = 0),
+// warm-starting each step.
 #include <chrono>
 #include <memory>
 #include <string>
@@ -45,19 +46,20 @@ class MuscleModel {
   // converged state and the returned state says converged = false.
   MuscleState solve(double theta_deg, double alpha);
 
-  // Puts the model at a converged state U at (θ, α, full pre-stretch), e.g. the reference
-  // state at θ₀, α = 0 solved by another model of the same muscle, and re-solves there, so
+  // Puts the model at a converged state U at (θ, α), e.g. the stress-free state at θ_s, α = 0
+  // or a state solved by another model of the same muscle, and re-solves there, so
   // that every restart leaves the solver in the same state (including its factorisation)
   // whatever it solved before: the tabulator's columns then do not depend on which thread or
   // rank ran them. Returns false if U is not converged there; solve() then reports every
   // state as not converged until a restart succeeds.
   bool restart_at(const Eigen::VectorXd& U, double theta_deg, double alpha);
-  // Puts the model at U, converged at (θ, α, full pre-stretch) by this model, without
+  // Puts the model at U, converged at (θ, α) by this model, without
   // re-solving and keeping the solver's LU factors as preconditioner: a factorisation cheaper
   // than restart_at, but what follows then also depends on what this model solved before
   // (the caller keeps that order fixed).
   void continue_from(const Eigen::VectorXd& U, double theta_deg, double alpha);
-  bool restart_at_reference(const Eigen::VectorXd& U) { return restart_at(U, config_.reference_angle_deg, 0.0); }
+  // θ_s of this muscle: where its mesh is stress-free and every walk starts (MODEL.md §4).
+  double stress_free_angle_deg() const { return muscle_.geometry.stress_free_angle_deg; }
 
   const ModelConfig& config() const { return config_; }
 
@@ -67,8 +69,8 @@ class MuscleModel {
   double alpha() const { return alpha_; }
 
  private:
-  fe::Load load_at(double theta_deg, double alpha, double prestretch_share) const;
-  bool continue_to(double theta_deg, double alpha, double prestretch_share, MuscleState& st);
+  fe::Load load_at(double theta_deg, double alpha) const;
+  bool continue_to(double theta_deg, double alpha, MuscleState& st);
   MuscleState measure(MuscleState st) const;
 
   const ModelConfig& config_;
@@ -77,7 +79,7 @@ class MuscleModel {
   MuscleMesh mesh_;
   std::unique_ptr<fe::HumerusBone> humerus_;  // outlives solver_, which points at it
   std::unique_ptr<fe::StaticSolver> solver_;
-  double theta_deg_, alpha_ = 0.0, prestretch_share_ = 0.0;
+  double theta_deg_, alpha_ = 0.0;
   bool at_equilibrium_ = true;  // false after a failed restart_at: solve() then refuses
 };
 

@@ -107,12 +107,12 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 6: columns come from segment chains (job_segments) at the highest α, each column
-  // descending, the rows at α <= kSweepAlphaMax walked back in θ, a failed node retried from
-  // the next node outward at its α and, failing that, solved cold from the reference state;
-  // version 5 had no cold solves, version 4 descended every row, version 3 had no retries,
-  // version 2 chained at α = 0, and all give other numbers where a node failed.
-  h << "elbow tabulate checkpoint 6\n"
+  // Version 7: columns come from segment chains (job_segments) walked away from each muscle's
+  // stress-free posture θ_s at the highest α, each column descending, the rows at
+  // α <= kSweepAlphaMax walked back in θ, a failed node retried from the next node outward at
+  // its α and, failing that, solved cold from the stress-free state. Other versions walked
+  // otherwise and give other numbers, so they are refused.
+  h << "elbow tabulate checkpoint 7\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
     << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold\n"
     << "model_sha256 = " << model.sha256 << "\n"
@@ -124,17 +124,27 @@ std::string TabulationJob::checkpoint_header() const {
   return h.str();
 }
 
+namespace {
+
+double walk_start_deg(const ModelConfig& config, int muscle) {
+  return config.muscle(kMuscleNames[std::size_t(muscle)]).geometry.stress_free_angle_deg;
+}
+
+}  // namespace
+
 std::vector<Segment> job_segments(const TabulationJob& job) {
-  const double theta0 = job.model.config.reference_angle_deg;
-  // Each side of θ₀ in walking order: upward from the first node ≥ θ₀, downward below it.
-  std::vector<int> up, down;
-  for (int i = 0; i < int(job.theta_deg.size()); ++i)
-    if (job.theta_deg[std::size_t(i)] >= theta0) up.push_back(i);
-  for (int i = int(job.theta_deg.size()) - 1; i >= 0; --i)
-    if (job.theta_deg[std::size_t(i)] < theta0) down.push_back(i);
   std::vector<Segment> segments;
   for (int m = 0; m < 2; ++m) {
     if (!job.compute[std::size_t(m)]) continue;
+    // Each side of the muscle's stress-free posture θ_s in walking order: upward from the first
+    // node ≥ θ_s, downward below it (MODEL.md §4: the biceps' θ_s is near 150°, the triceps'
+    // near 10°, so each walks one way over almost the whole range).
+    const double theta_s = walk_start_deg(job.model.config, m);
+    std::vector<int> up, down;
+    for (int i = 0; i < int(job.theta_deg.size()); ++i)
+      if (job.theta_deg[std::size_t(i)] >= theta_s) up.push_back(i);
+    for (int i = int(job.theta_deg.size()) - 1; i >= 0; --i)
+      if (job.theta_deg[std::size_t(i)] < theta_s) down.push_back(i);
     for (const std::vector<int>* side : {&up, &down})
       for (std::size_t k = 0; k < side->size(); k += kSegmentColumns) {
         Segment seg;
@@ -159,18 +169,18 @@ std::size_t SegmentWork::n_wanted() const { return std::size_t(std::count(wanted
 
 std::vector<SegmentWork> plan_segments(const TabulationJob& job, const std::vector<ColumnId>& todo) {
   const std::set<ColumnId> want(todo.begin(), todo.end());
-  const double theta0 = job.model.config.reference_angle_deg;
   std::vector<SegmentWork> out;
   for (Segment& s : job_segments(job)) {
     SegmentWork w;
     for (int i : s.theta_indices) w.wanted.push_back(want.count(ColumnId{s.muscle, i}) > 0);
     const std::size_t n = w.n_wanted();
     if (n == 0) continue;
-    // Measured on the default mesh, in point solves: ≈ 0.25 per degree of the walk from θ₀ to
+    // Measured on the default mesh, in point solves: ≈ 0.25 per degree of the walk from θ_s to
     // the first node, 0.5 per chain step, one per α point.
+    const double theta_s = walk_start_deg(job.model.config, s.muscle);
     std::size_t last = w.wanted.size();
     while (!w.wanted[last - 1]) --last;
-    w.cost = 0.25 * std::abs(job.theta_deg[std::size_t(s.theta_indices.front())] - theta0) + 0.5 * double(last) +
+    w.cost = 0.25 * std::abs(job.theta_deg[std::size_t(s.theta_indices.front())] - theta_s) + 0.5 * double(last) +
              double(n * job.alpha.size());
     w.segment = std::move(s);
     out.push_back(std::move(w));

@@ -82,7 +82,7 @@ struct ElementCase {
 void check_element_tangent(const ElementCase& c, unsigned seed) {
   std::mt19937 rng(seed);
   MuscleParams params = c.params;
-  params.lambda_pre_M = c.lambda_pre;
+  params.fibre_slack_M = c.lambda_pre;
   const MuscleLaw law(params, c.alpha);
   ElementTissue tissue;
   tissue.set_uniform(c.gamma_M, c.gamma_ST);
@@ -135,12 +135,15 @@ void check_element_tangent(const ElementCase& c, unsigned seed) {
 }  // namespace
 
 TEST(MixedElement, TangentMatchesFiniteDifferences) {
+  MuscleParams connective = MuscleParams::biceps();
+  connective.connective_share_M = 0.3;
   const ElementCase cases[] = {
       {"biceps muscle active", MuscleParams::biceps(), 1.0, 1.0, 0, 1.0},
       {"triceps transition pre-stretched", MuscleParams::triceps(), 0.6, 0.4, 0, 1.15},
       {"tendon", MuscleParams::biceps(), 0.3, 0.0, 0, 1.0},
       {"fat", MuscleParams::triceps(), 1.0, 1.0, 1, 1.1},
       {"aponeurosis", MuscleParams::triceps(), 0.8, 0.99, 0, 1.05},
+      {"biceps slack with connective tissue", connective, 0.9, 1.0, 0, 0.9},
   };
   unsigned seed = 11;
   for (const auto& c : cases) check_element_tangent(c, seed++);

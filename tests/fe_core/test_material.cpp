@@ -135,9 +135,10 @@ std::vector<Case> make_cases() {
   std::mt19937 rng(20170401);
   std::vector<Case> cases;
   for (const bool biceps : {false, true}) {
-    for (const double pre : {1.0, 1.2}) {
+    for (const double pre : {1.0, 1.2, 0.85}) {
       MuscleParams p = biceps ? MuscleParams::biceps() : MuscleParams::triceps();
-      p.lambda_pre_M = pre;
+      p.fibre_slack_M = pre;
+      if (pre < 1.0) p.connective_share_M = 0.3;  // slack fibres with connective tissue (MODEL.md §4)
       const double lo = p.lambda_opt;
       // λ < 1; between 1 and λ_opt; just below, at and just above λ_opt; far on the descending limb.
       const double lambdas[] = {0.8, 1.12, 0.97 * lo, lo, 1.04 * lo, 1.6};
@@ -400,9 +401,43 @@ TEST(MaterialLaw, UniaxialMatchesClosedForms) {
   EXPECT_NEAR(t.sigma_passive_MPa, 9.795515454973e-03, 1e-14);
 }
 
+// MODEL.md §4: the connective tissue is isotropic tissue in parallel with the fibres, so a share s
+// scales both fibre terms of muscle tissue by 1 − s γM and leaves the matrix and tendon alone.
+TEST(MaterialLaw, ConnectiveShareScalesTheFibreTermsOnly) {
+  MuscleParams p = MuscleParams::biceps();
+  p.fibre_slack_M = 0.9;
+  MuscleParams q = p;
+  q.connective_share_M = 0.35;
+  const double L = 1.4;  // λ = 0.9 · 1.4 = 1.26: passive and active fibre terms both non-zero
+  for (const double gamma_M : {1.0, 0.6, 0.0}) {
+    TissuePoint pt;
+    pt.gamma_M = gamma_M;
+    const UniaxialStress a = uniaxial_fibre_stress(MuscleLaw(p, 0.7), pt, L);
+    const UniaxialStress b = uniaxial_fibre_stress(MuscleLaw(q, 0.7), pt, L);
+    const double w = 1.0 - 0.35 * gamma_M;
+    EXPECT_DOUBLE_EQ(b.sigma_iso_MPa, a.sigma_iso_MPa) << gamma_M;
+    EXPECT_NEAR(b.sigma_passive_MPa, w * a.sigma_passive_MPa, 1e-15 + 1e-13 * std::abs(a.sigma_passive_MPa)) << gamma_M;
+    EXPECT_NEAR(b.sigma_active_MPa, w * a.sigma_active_MPa, 1e-15 + 1e-13 * std::abs(a.sigma_active_MPa)) << gamma_M;
+    if (gamma_M > 0.0) EXPECT_GT(a.sigma_active_MPa, 0.0);
+  }
+  EXPECT_GT(uniaxial_fibre_stress(MuscleLaw(p, 0.0), TissuePoint{}, L).sigma_passive_MPa, 0.0);
+}
+
+// λ_s < 1: the fibres of the stress-free mesh are slack, so a muscle point carries no fibre
+// stress until its stretch reaches 1/λ_s, and then exactly the law at λ = λ_s L (MODEL.md §3–4).
+TEST(MaterialLaw, SlackFibresCarryNothingUntilTaut) {
+  MuscleParams p = MuscleParams::triceps();
+  p.fibre_slack_M = 0.9;
+  const MuscleLaw law(p, 0.0);
+  EXPECT_EQ(uniaxial_fibre_stress(law, TissuePoint{}, 1.1).sigma_passive_MPa, 0.0);  // λ = 0.99
+  const double L = 1.25, lam = 0.9 * L;
+  const UniaxialStress u = uniaxial_fibre_stress(law, TissuePoint{}, L);
+  EXPECT_NEAR(u.sigma_passive_MPa / (p.c3_M_MPa * (std::pow(lam, p.c4_M) - 1.0)), 1.0, 1e-12);
+}
+
 TEST(MaterialLaw, UniaxialMixtureWeightsAndPreStretch) {
   MuscleParams p = MuscleParams::triceps();
-  p.lambda_pre_M = 1.1;
+  p.fibre_slack_M = 1.1;
   const double L = 1.2;
   // Tendon: no active stress (α γM = 0), tendon stiffness, no pre-stretch (λ_pre(0) = 1).
   TissuePoint tendon;
@@ -479,7 +514,7 @@ TEST(MuscleParams, TableOneValues) {
     EXPECT_EQ(p.c4_T, 16.6);
     EXPECT_EQ(p.nu_desc, 4.0);
     EXPECT_EQ(p.S_max_MPa, 0.30);
-    EXPECT_EQ(p.lambda_pre_M, 1.0);
+    EXPECT_EQ(p.fibre_slack_M, 1.0);
     EXPECT_NO_THROW(p.validate());
   }
 }
@@ -500,7 +535,8 @@ TEST(MuscleParams, ValidationRejectsEachBadClass) {
       {"nu_asc", &MuscleParams::nu_asc, {0.0, -1.0, nan}}, {"nu_desc", &MuscleParams::nu_desc, {0.0, -1.0, nan}},
       {"lambda_opt", &MuscleParams::lambda_opt, {0.0, -1.3, nan}},
       {"S_max_MPa", &MuscleParams::S_max_MPa, {-0.3, nan}},
-      {"lambda_pre_M", &MuscleParams::lambda_pre_M, {0.0, -1.0, nan}},
+      {"fibre_slack_M", &MuscleParams::fibre_slack_M, {0.0, -1.0, nan}},
+      {"connective_share_M", &MuscleParams::connective_share_M, {-0.1, 1.0, 1.5, nan}},
   };
   for (const Bad& b : bad) {
     for (const double v : b.values) {

@@ -16,15 +16,17 @@ using namespace elbow::fe::fixtures;
 
 namespace {
 
-// Closed form of the uniaxial, laterally free, incompressible Cauchy stress along the
-// fibre (MODEL.md §3 with λ_pre = 1): Mooney–Rivlin + Markert + α S_max f(λ).
-double uniaxial_sigma_closed_form(const MuscleParams& m, double alpha, double lambda) {
-  const double iso = 2.0 * (lambda * lambda - 1.0 / lambda) * (m.c1_M_MPa + m.c2_M_MPa / lambda);
+// Closed form of the uniaxial, laterally free, incompressible Cauchy stress along the fibre
+// of muscle tissue stretched by L (MODEL.md §3–4): Mooney–Rivlin at L, and (1 − s) times
+// Markert + α S_max f at the fibre stretch λ = λ_s L (σ = λ dΨ/dλ through the chain rule).
+double uniaxial_sigma_closed_form(const MuscleParams& m, double alpha, double L) {
+  const double iso = 2.0 * (L * L - 1.0 / L) * (m.c1_M_MPa + m.c2_M_MPa / L);
+  const double lambda = m.fibre_slack_M * L, w = 1.0 - m.connective_share_M;
   const double pas = lambda >= 1.0 ? m.c3_M_MPa * (std::pow(lambda, m.c4_M) - 1.0) : 0.0;
   const bool asc = lambda <= m.lambda_opt;
   const double x = std::abs((lambda / m.lambda_opt - 1.0) / (asc ? m.dW_asc : m.dW_desc));
   const double act = m.S_max_MPa * std::exp(-std::pow(x, asc ? m.nu_asc : m.nu_desc));
-  return iso + pas + alpha * act;
+  return iso + w * (pas + alpha * act);
 }
 
 double max_abs_J_error(const StaticSolver& solver) {
@@ -50,10 +52,14 @@ NewtonOptions exact_linear_solves() {
 }  // namespace
 
 // A pure-muscle block stretched along its fibres with symmetry conditions on three faces:
-// the reaction equals σ(λ)·A_current, and J = 1 at every Gauss point.
+// the reaction equals σ(λ)·A_current, and J = 1 at every Gauss point. With taut fibres
+// (λ_s = 1) this is MODEL.md §3's law itself; with slack fibres and connective tissue, §4's.
 TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
   const Vec3 size(5.0, 4.0, 10.0);
-  for (const MuscleParams& params : {MuscleParams::biceps(), MuscleParams::triceps()}) {
+  MuscleParams slack = MuscleParams::biceps();
+  slack.fibre_slack_M = 0.9;
+  slack.connective_share_M = 0.3;
+  for (const MuscleParams& params : {MuscleParams::biceps(), MuscleParams::triceps(), slack}) {
     for (double lambda : {0.85, 1.2, 1.35, 1.5}) {
       const double alpha = 0.7;
       Mesh mesh = box_mesh(size, {1, 1, 2});
@@ -103,7 +109,7 @@ TEST(StaticSolver, PatchTestOnDistortedMesh) {
     if (!std::binary_search(boundary.begin(), boundary.end(), n)) mesh.X[n] += Vec3(u(rng), u(rng), u(rng));
   set_uniform_fibres(mesh, Vec3(1, 1, 2));
   MuscleParams params = MuscleParams::biceps();
-  params.lambda_pre_M = 1.05;
+  params.fibre_slack_M = 1.05;
   const MuscleLaw law(params, 0.6);
   Mat3 F0;
   F0 << 1.2, 0.1, 0.0, 0.0, 1.0, 0.15, 0.05, 0.0, 1.0;

@@ -44,7 +44,7 @@ TEST(ModelConfig, HashIgnoresFormattingButNotValues) {
   std::string reformatted = std::regex_replace(default_text(), std::regex("#[^\n]*"), "");
   reformatted = std::regex_replace(reformatted, std::regex("forearm_length_mm = 282.5"), "forearm_length_mm = 2.825e2");
   EXPECT_EQ(parse_model_config(reformatted, "b.toml").sha256, a.sha256);
-  const std::string changed = std::regex_replace(default_text(), std::regex("lambda_pre = [0-9.]+"), "lambda_pre = 1.4321",
+  const std::string changed = std::regex_replace(default_text(), std::regex("fibre_slack = [0-9.]+"), "fibre_slack = 0.9321",
                                                  std::regex_constants::format_first_only);
   ASSERT_NE(changed, default_text());
   EXPECT_NE(parse_model_config(changed, "c.toml").sha256, a.sha256);
@@ -64,6 +64,39 @@ TEST(ModelConfig, EveryErrorClassNamesTheKey) {
   EXPECT_NE(error_for("shaft_radius_mm = 9.5", "shaft_radius_mm = \"thick\"").find("expected a number"), std::string::npos);
   EXPECT_NE(error_for("\\[model\\]", "[model").find("test.toml:"), std::string::npos);  // TOML syntax error
   EXPECT_THROW(load_model_config("/nonexistent/upper_limb.toml"), elbow::InputError);
+}
+
+// MODEL.md §4: the stress-free posture, the fibre slack and the connective share are required
+// per muscle and bounded; the pre-stretch key of the old reading is refused with what replaced it.
+TEST(ModelConfig, StressFreeStateKeysAreRequiredAndChecked) {
+  const LoadedModel shipped = parse_model_config(default_text(), "a.toml");
+  EXPECT_GE(shipped.config.biceps.geometry.stress_free_angle_deg, 135.0);
+  EXPECT_LE(shipped.config.triceps.geometry.stress_free_angle_deg, 25.0);
+  const std::string theta_s = "stress_free_angle_deg = [0-9.]+";
+  EXPECT_NE(error_for(theta_s, "stress_free_angle_deg = 5.0").find("[biceps.geometry] key 'stress_free_angle_deg'"),
+            std::string::npos);
+  EXPECT_NE(error_for(theta_s, "stress_free_angle_deg = 151.0").find("key 'stress_free_angle_deg'"), std::string::npos);
+  EXPECT_NE(error_for(theta_s + "[^\n]*\n", "").find("key 'stress_free_angle_deg': missing"), std::string::npos);
+  EXPECT_NE(error_for("fibre_slack = [0-9.]+", "fibre_slack = 1.05").find("[biceps.material] key 'fibre_slack'"),
+            std::string::npos);
+  EXPECT_NE(error_for("fibre_slack = [0-9.]+", "fibre_slack = 0.7").find("key 'fibre_slack'"), std::string::npos);
+  EXPECT_NE(error_for("connective_tissue_share = [0-9.]+", "connective_tissue_share = -0.1")
+                .find("key 'connective_tissue_share'"),
+            std::string::npos);
+  EXPECT_NE(error_for("connective_tissue_share = [0-9.]+", "connective_tissue_share = 0.95")
+                .find("key 'connective_tissue_share'"),
+            std::string::npos);
+  EXPECT_NE(error_for("fibre_slack = [0-9.]+", "lambda_pre = 1.3").find("key 'lambda_pre': is no longer a key"),
+            std::string::npos);
+  // Each key is part of the model's identity.
+  for (const auto& [pattern, value] : {std::pair{theta_s, "stress_free_angle_deg = 147.5"},
+                                       std::pair{std::string("connective_tissue_share = [0-9.]+"),
+                                                 "connective_tissue_share = 0.25"}}) {
+    const std::string changed =
+        std::regex_replace(default_text(), std::regex(pattern), value, std::regex_constants::format_first_only);
+    ASSERT_NE(changed, default_text());
+    EXPECT_NE(parse_model_config(changed, "c.toml").sha256, shipped.sha256);
+  }
 }
 
 TEST(ModelConfig, ContactOnsetIsOptionalAndChecked) {

@@ -57,6 +57,26 @@ TEST(MuscleModel, CoarseBicepsAndTricepsSolveAtSeventyDegrees) {
   EXPECT_EQ(t2.fibre_stretch.size(), std::size_t(24 * 27));
 }
 
+// MODEL.md §4: each muscle is meshed stress-free at its own θ_s. Walked from there to θ₀ it is
+// stretched and pulls; walked back to θ_s it carries nothing again (an elastic body returns to
+// its stress-free state), and its fibres have exactly the slack λ_s there.
+TEST(MuscleModel, StressFreeAtThetaSAndPullingAtThetaZero) {
+  const ModelConfig config = coarse_model();
+  for (const char* name : {"biceps", "triceps"}) {
+    MuscleModel m(config, name);
+    const double theta_s = m.stress_free_angle_deg();
+    EXPECT_DOUBLE_EQ(m.theta_deg(), theta_s) << name;
+    const MuscleState at_theta0 = m.solve(config.reference_angle_deg, 0.0);
+    ASSERT_TRUE(at_theta0.converged) << name << ": " << at_theta0.failure;
+    EXPECT_GT(at_theta0.force_N, 10.0) << name;
+    EXPECT_GT(at_theta0.mean_fibre_stretch_muscle, config.muscle(name).material.fibre_slack_M) << name;
+    const MuscleState back = m.solve(theta_s, 0.0);
+    ASSERT_TRUE(back.converged) << name << ": " << back.failure;
+    EXPECT_LT(back.force_N, 1e-6) << name;
+    EXPECT_NEAR(back.mean_fibre_stretch_muscle, config.muscle(name).material.fibre_slack_M, 1e-8) << name;
+  }
+}
+
 TEST(MuscleModel, RejectsStatesOutsideTheRange) {
   const ModelConfig config = coarse_model();
   MuscleModel m(config, "biceps");
