@@ -27,6 +27,7 @@ nlohmann::json answer_to_json(const Answer& a) {
   nlohmann::json j;
   j["scenario"] = scenario_name(a.scenario);
   j["method"] = a.method;
+  j["moment"] = moment_mode_name(a.moment);
   if (a.t) j["t"] = *a.t;
   if (a.muscle) {
     j["muscle"] = muscle_name(*a.muscle);
@@ -54,6 +55,7 @@ nlohmann::json answer_to_json(const Answer& a) {
   }
   j["biceps_force_N"] = a.biceps_force_N;
   j["triceps_force_N"] = a.triceps_force_N;
+  j["muscle_moments_Nmm"] = {{"biceps", a.biceps_moment_Nmm}, {"triceps", a.triceps_moment_Nmm}};
   j["lever_arms_mm"] = {{"biceps", a.biceps_lever_mm}, {"triceps", a.triceps_lever_mm}, {"force", a.force_lever_mm}};
   j["error_estimate"] = a.error_estimate;
   j["error_estimate_moment_Nmm"] = a.error_estimate_moment_Nmm;

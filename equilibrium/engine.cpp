@@ -113,6 +113,8 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
 // Copies what the engine knows at the answer's state: M, forces, lever arms, trust, error of M.
 void record_state(Answer& a, const Engine::MomentState& m) {
   a.moment_Nmm = m.moment_Nmm;
+  a.biceps_moment_Nmm = m.biceps_moment_Nmm;
+  a.triceps_moment_Nmm = m.triceps_moment_Nmm;
   a.biceps_force_N = m.forces.biceps.value;
   a.triceps_force_N = m.forces.triceps.value;
   a.biceps_lever_mm = m.forces.levers.biceps_mm;
@@ -163,6 +165,14 @@ std::string method_name(Method m) {
   return "?";
 }
 
+MomentMode parse_moment_mode(const std::string& name) {
+  if (name == "lever-arm") return MomentMode::lever_arm;
+  if (name == "continuum") return MomentMode::continuum;
+  throw InputError("moment \"" + name + "\" is not lever-arm or continuum");
+}
+
+std::string moment_mode_name(MomentMode m) { return m == MomentMode::continuum ? "continuum" : "lever-arm"; }
+
 std::string scenario_name(Scenario s) {
   switch (s) {
     case Scenario::forward: return "forward";
@@ -187,21 +197,43 @@ Engine Engine::from_table(const std::string& path, std::optional<std::string> ex
   return Engine(std::make_shared<TableForceSource>(TableForceSource::from_file(path, std::move(expected_model_sha256))));
 }
 
-Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alpha_t, double force_N) const {
-  const ForceSample s = source_->evaluate(theta_deg, alpha_b, alpha_t);
-  const auto& B = s.biceps;
-  const auto& T = s.triceps;
-  const auto& l = s.levers;
+Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alpha_t, double force_N,
+                                   MomentMode mode) const {
   MomentState m;
-  m.moment_Nmm = B.value * l.biceps_mm + T.value * l.triceps_mm + force_N * l.force_mm;  // MODEL.md §1 (paper eq. 28)
-  m.dM_dtheta_per_deg = B.d_dtheta_per_deg * l.biceps_mm + B.value * l.d_biceps_mm_per_deg +
-                        T.d_dtheta_per_deg * l.triceps_mm + T.value * l.d_triceps_mm_per_deg +
-                        force_N * l.d_force_mm_per_deg;  // d/dθ of MODEL.md §1
-  m.dM_dalpha_b = B.d_dalpha * l.biceps_mm;               // d/dα_B of MODEL.md §1
-  m.dM_dalpha_t = T.d_dalpha * l.triceps_mm;              // d/dα_T of MODEL.md §1
-  m.error_estimate_Nmm = std::abs(B.error_estimate * l.biceps_mm) + std::abs(T.error_estimate * l.triceps_mm);
-  m.forces = s;
+  if (mode == MomentMode::continuum) {
+    require_moment_data(mode);
+    m.forces = source_->evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t);
+    const auto& MB = m.forces.biceps_moment;
+    const auto& MT = m.forces.triceps_moment;
+    m.biceps_moment_Nmm = MB.value;
+    m.triceps_moment_Nmm = MT.value;
+    m.dM_dtheta_per_deg = MB.d_dtheta_per_deg + MT.d_dtheta_per_deg;
+    m.dM_dalpha_b = MB.d_dalpha;
+    m.dM_dalpha_t = MT.d_dalpha;
+    m.error_estimate_Nmm = std::abs(MB.error_estimate) + std::abs(MT.error_estimate);
+  } else {
+    m.forces = source_->evaluate(theta_deg, alpha_b, alpha_t);
+    const auto& B = m.forces.biceps;
+    const auto& T = m.forces.triceps;
+    const auto& l = m.forces.levers;
+    m.biceps_moment_Nmm = B.value * l.biceps_mm;    // MODEL.md §1 (paper eq. 28)
+    m.triceps_moment_Nmm = T.value * l.triceps_mm;  // MODEL.md §1
+    m.dM_dtheta_per_deg = B.d_dtheta_per_deg * l.biceps_mm + B.value * l.d_biceps_mm_per_deg +
+                          T.d_dtheta_per_deg * l.triceps_mm + T.value * l.d_triceps_mm_per_deg;
+    m.dM_dalpha_b = B.d_dalpha * l.biceps_mm;   // d/dα_B of MODEL.md §1
+    m.dM_dalpha_t = T.d_dalpha * l.triceps_mm;  // d/dα_T of MODEL.md §1
+    m.error_estimate_Nmm = std::abs(B.error_estimate * l.biceps_mm) + std::abs(T.error_estimate * l.triceps_mm);
+  }
+  const auto& l = m.forces.levers;
+  m.moment_Nmm = m.biceps_moment_Nmm + m.triceps_moment_Nmm + force_N * l.force_mm;  // MODEL.md §1, either balance
+  m.dM_dtheta_per_deg += force_N * l.d_force_mm_per_deg;
   return m;
+}
+
+void Engine::require_moment_data(MomentMode mode) const {
+  if (mode == MomentMode::continuum && !source_->has_hinge_moments())
+    throw InputError("the continuum moment needs the table's hinge_moment_Nmm for both muscles, and this table has "
+                     "none (a table from `elbow tabulate` has it; or use --moment lever-arm)");
 }
 
 void Engine::SourceTally::add(const ForceSample& s) {
@@ -211,8 +243,8 @@ void Engine::SourceTally::add(const ForceSample& s) {
 }
 
 Engine::MomentState Engine::moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N,
-                                           SourceTally& tally) const {
-  MomentState m = moment(theta_deg, alpha_b, alpha_t, force_N);
+                                           MomentMode mode, SourceTally& tally) const {
+  MomentState m = moment(theta_deg, alpha_b, alpha_t, force_N, mode);
   tally.add(m.forces);
   return m;
 }
@@ -237,6 +269,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   require_activation(q.alpha_t, "alpha_t");
   require_finite(q.force_N, "force_N");
   require_tolerance(o);
+  require_moment_data(o.moment);
   const double theta0 = o.theta0_deg.value_or(kSecantTheta0_deg);
   require_angle(theta0, "theta0");
   const double theta1 = o.theta1_deg.value_or(theta0 + 1.0 <= kThetaMax_deg ? theta0 + 1.0 : theta0 - 1.0);
@@ -248,7 +281,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   RootOptions ro{o.tol_Nmm, o.beyond_grid ? kThetaMin_deg : std::max(kThetaMin_deg, nodes.front()),
                  o.beyond_grid ? kThetaMax_deg : std::min(kThetaMax_deg, nodes.back()), o.max_iterations, o.history};
   SourceTally tally;
-  const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, tally); };
+  const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, o.moment, tally); };
   const ProbeFn f = [&](double th) {
     const auto m = state_at(th);
     return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
@@ -260,6 +293,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
 
   Answer a;
   a.scenario = Scenario::forward;
+  a.moment = o.moment;
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
@@ -278,6 +312,7 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   require_activation(q.alpha_other, q.muscle == Muscle::biceps ? "alpha_t" : "alpha_b");
   require_finite(q.force_N, "force_N");
   require_tolerance(o);
+  require_moment_data(o.moment);
   const double alpha1 = o.alpha1.value_or(0.5);
   require_activation(alpha1, "alpha1");
   const double alpha0 = std::abs(alpha1 - kSecantAlphaOffset);  // paper eq. 33 remark: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
@@ -291,8 +326,8 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
                  o.beyond_grid ? 1.0 : std::min(1.0, nodes.back()), o.max_iterations, o.history};
   SourceTally tally;
   const auto state_at = [&](double alpha) {
-    return solve_b ? moment_counted(q.theta_deg, alpha, q.alpha_other, q.force_N, tally)
-                   : moment_counted(q.theta_deg, q.alpha_other, alpha, q.force_N, tally);
+    return solve_b ? moment_counted(q.theta_deg, alpha, q.alpha_other, q.force_N, o.moment, tally)
+                   : moment_counted(q.theta_deg, q.alpha_other, alpha, q.force_N, o.moment, tally);
   };
   const ProbeFn f = [&](double alpha) {
     const auto m = state_at(alpha);
@@ -303,6 +338,7 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
 
   Answer a;
   a.scenario = Scenario::inverse;
+  a.moment = o.moment;
   a.muscle = q.muscle;
   a.theta_deg = q.theta_deg;
   a.force_N = q.force_N;
@@ -321,18 +357,20 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   require_angle(q.theta_deg, "theta");
   require_activation(q.alpha_b, "alpha_b");
   require_activation(q.alpha_t, "alpha_t");
+  require_moment_data(o.moment);
   SourceTally tally;
-  const auto s = source_->evaluate(q.theta_deg, q.alpha_b, q.alpha_t);
-  tally.add(s);
-  const auto& l = s.levers;
+  // Paper eq. 35, or its continuum form F = −(M_B + M_T)/l_F: the muscles' moment at F = 0.
+  const auto muscles = moment_counted(q.theta_deg, q.alpha_b, q.alpha_t, 0.0, o.moment, tally);
+  const auto& l = muscles.forces.levers;
   Answer a;
   a.scenario = Scenario::state;
+  a.moment = o.moment;
   a.method = "direct";
   a.theta_deg = q.theta_deg;
   a.alpha_b = q.alpha_b;
   a.alpha_t = q.alpha_t;
-  a.force_N = -(s.biceps.value * l.biceps_mm + s.triceps.value * l.triceps_mm) / l.force_mm;  // paper eq. 35
-  const auto m = moment_counted(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N, tally);
+  a.force_N = -(muscles.biceps_moment_Nmm + muscles.triceps_moment_Nmm) / l.force_mm;
+  const auto m = moment_counted(q.theta_deg, q.alpha_b, q.alpha_t, a.force_N, o.moment, tally);
   record_state(a, m);
   a.slope = l.force_mm;  // dM/dF
   a.iterations = 0;
@@ -381,6 +419,7 @@ std::vector<Answer> solve_series(const std::vector<SeriesStep>& steps, const Sol
     } catch (const NotConverged& e) {
       // Untrusted or failed step: keep the steps already solved, report this one as failed.
       a.method = failed_method;
+      a.moment = o.moment;
       a.alpha_b = st.alpha_b;
       a.alpha_t = st.alpha_t;
       a.force_N = st.force_N;

@@ -15,10 +15,17 @@
 namespace elbow::eq {
 
 enum class Method { secant, newton, brent, interp };
+// Which moment balance is solved (docs/equilibrium.md, "Continuum moment"):
+// lever_arm: M = B·l_B + T·l_T + F·l_F, lever arms from tendon excursion (MODEL.md §1, paper eq. 28);
+// continuum: M = M_B + M_T + F·l_F, each muscle's hinge moment of its insertion reactions
+// (the table's hinge_moment_Nmm, MODEL.md §5), which follows the force's direction and contact.
+enum class MomentMode { lever_arm, continuum };
 enum class Scenario { forward, inverse, state, series };  // MODEL.md §7
 std::string scenario_name(Scenario scenario);
 Method parse_method(const std::string& name);  // throws InputError naming the value
 std::string method_name(Method method);
+MomentMode parse_moment_mode(const std::string& name);  // "lever-arm" | "continuum"; throws InputError naming the value
+std::string moment_mode_name(MomentMode mode);
 Muscle parse_muscle(const std::string& name);
 std::string muscle_name(Muscle muscle);
 
@@ -29,6 +36,8 @@ inline constexpr double kSecantAlphaOffset = 0.01; // paper eq. 33: α⁽⁰⁾ 
 
 struct SolveOptions {
   Method method = Method::newton;
+  // continuum needs a source with hinge moments (has_hinge_moments); otherwise InputError.
+  MomentMode moment = MomentMode::lever_arm;
   double tol_Nmm = 1e-5;  // paper eq. 34
   std::optional<double> theta0_deg;  // start (newton) / auxiliary point θ⁽⁰⁾ (secant); default 60°
   std::optional<double> theta1_deg;  // secant's first iterate θ⁽¹⁾; default θ⁽⁰⁾ + 1°
@@ -91,10 +100,14 @@ struct Answer {
   std::string method;
   std::optional<Muscle> muscle;  // inverse only
   std::optional<double> t;       // series only
+  MomentMode moment = MomentMode::lever_arm;
   double theta_deg = 0.0, alpha_b = 0.0, alpha_t = 0.0, force_N = 0.0;
   double moment_Nmm = 0.0;  // by MODEL.md §1's sign (the paper prints the opposite sign)
   double slope = 0.0;       // dM/d(solved quantity) at the answer
   double biceps_force_N = 0.0, triceps_force_N = 0.0;
+  // Each muscle's share of M at the answer: B·l_B and T·l_T (lever_arm) or the hinge moments
+  // M_B and M_T (continuum), N·mm.
+  double biceps_moment_Nmm = 0.0, triceps_moment_Nmm = 0.0;
   double biceps_lever_mm = 0.0, triceps_lever_mm = 0.0, force_lever_mm = 0.0;
   int iterations = 0;
   bool converged = false;
@@ -140,14 +153,20 @@ class Engine {
   // which is returned with converged = false (an untrusted step included: its message says so).
   std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
 
-  // M and its derivatives at one state (MODEL.md §1), for tests and tools.
+  // M and its derivatives at one state (MODEL.md §1, or the continuum balance), for tests and
+  // tools. Throws InputError for continuum on a source without hinge moments.
   struct MomentState {
     double moment_Nmm, dM_dtheta_per_deg, dM_dalpha_b, dM_dalpha_t, error_estimate_Nmm;
+    double biceps_moment_Nmm, triceps_moment_Nmm;  // each muscle's share of moment_Nmm
     ForceSample forces;
   };
-  MomentState moment(double theta_deg, double alpha_b, double alpha_t, double force_N) const;
+  MomentState moment(double theta_deg, double alpha_b, double alpha_t, double force_N,
+                     MomentMode mode = MomentMode::lever_arm) const;
 
   const ForceSource& source() const { return *source_; }
+  // Throws InputError for continuum on a source without hinge moments (every solve checks
+  // this first; front ends call it before a batch so that no row is solved in vain).
+  void require_moment_data(MomentMode mode) const;
 
   // Where one solve's forces came from, summed over every evaluation it made.
   struct SourceTally {
@@ -156,7 +175,7 @@ class Engine {
   };
 
  private:
-  MomentState moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N,
+  MomentState moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N, MomentMode mode,
                              SourceTally& tally) const;
   Answer finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const;
   std::shared_ptr<const ForceSource> source_;
