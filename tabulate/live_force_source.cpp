@@ -48,6 +48,13 @@ eq::BicubicSurface jacobian_surface(const std::vector<double>& theta_deg, const 
   return eq::BicubicSurface(theta_deg, m.alpha, filled, eq::RowMatrixXu8::Ones(filled.rows(), filled.cols()));
 }
 
+// The hinge moments' Jacobian surface, or an empty one for a table without them.
+eq::BicubicSurface moment_jacobian_surface(const std::vector<double>& theta_deg, const eq::MuscleTable& m) {
+  if (m.hinge_moment_Nmm.size() == 0) return {};
+  const eq::RowMatrixXd filled = fill_table_holes(theta_deg, m.alpha, m.hinge_moment_Nmm, m.converged);
+  return eq::BicubicSurface(theta_deg, m.alpha, filled, eq::RowMatrixXu8::Ones(filled.rows(), filled.cols()));
+}
+
 }  // namespace
 
 eq::RowMatrixXd fill_table_holes(const std::vector<double>& theta_deg, const std::vector<double>& alpha,
@@ -78,11 +85,14 @@ eq::RowMatrixXd fill_table_holes(const std::vector<double>& theta_deg, const std
 LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel& model, Mode mode)
     : table_(table, model.sha256),
       jacobian_{jacobian_surface(table.theta_deg, table.biceps), jacobian_surface(table.theta_deg, table.triceps)},
+      moment_jacobian_{moment_jacobian_surface(table.theta_deg, table.biceps),
+                       moment_jacobian_surface(table.theta_deg, table.triceps)},
       model_(std::make_unique<const LoadedModel>(model)),
       levers_(model_levers(model.config, table.theta_deg)),
       mode_(mode) {}
 
-double LiveForceSource::live_force_N(int muscle, double theta_deg, double alpha, int* solves) const {
+LiveForceSource::LiveValues LiveForceSource::live_values(int muscle, double theta_deg, double alpha,
+                                                          int* solves) const {
   auto& cache = cache_[std::size_t(muscle)];
   if (const auto hit = cache.find({theta_deg, alpha}); hit != cache.end()) return hit->second;
   const char* name = kMuscleNames[std::size_t(muscle)];
@@ -97,14 +107,15 @@ double LiveForceSource::live_force_N(int muscle, double theta_deg, double alpha,
     std::snprintf(where, sizeof where, " at theta = %.6g deg, alpha = %.6g", theta_deg, alpha);
     throw NotConverged(std::string("live FE solve of the ") + name + where + " did not converge: " + s.failure);
   }
-  cache.emplace(std::pair{theta_deg, alpha}, s.force_N);
-  return s.force_N;
+  const LiveValues v{s.force_N, s.hinge_moment_Nmm};
+  cache.emplace(std::pair{theta_deg, alpha}, v);
+  return v;
 }
 
 eq::SurfaceSample LiveForceSource::live_sample(int muscle, double theta_deg, double alpha, int* solves) const {
   const eq::SurfaceSample slopes = jacobian_[std::size_t(muscle)].evaluate(theta_deg, alpha);
   eq::SurfaceSample s;
-  s.value = live_force_N(muscle, theta_deg, alpha, solves);
+  s.value = live_values(muscle, theta_deg, alpha, solves).force_N;
   s.d_dtheta_per_deg = slopes.d_dtheta_per_deg;  // Jacobian approximation only (see the header)
   s.d_dalpha = slopes.d_dalpha;
   s.error_estimate = 0.0;  // no interpolation; the FE discretisation error is not estimated
@@ -112,20 +123,46 @@ eq::SurfaceSample LiveForceSource::live_sample(int muscle, double theta_deg, dou
   return s;
 }
 
-eq::ForceSample LiveForceSource::evaluate(double theta_deg, double alpha_b, double alpha_t) const {
-  eq::ForceSample s = table_.evaluate(theta_deg, alpha_b, alpha_t);
+eq::SurfaceSample LiveForceSource::live_moment_sample(int muscle, double theta_deg, double alpha, int* solves) const {
+  const eq::SurfaceSample slopes = moment_jacobian_[std::size_t(muscle)].evaluate(theta_deg, alpha);
+  eq::SurfaceSample s;
+  s.value = live_values(muscle, theta_deg, alpha, solves).hinge_moment_Nmm;
+  s.d_dtheta_per_deg = slopes.d_dtheta_per_deg;  // Jacobian approximation only, as for the forces
+  s.d_dalpha = slopes.d_dalpha;
+  s.error_estimate = 0.0;
+  s.trusted = true;
+  return s;
+}
+
+// Replaces each muscle of the table's sample s that live mode or its trust asks for by live
+// values; with hinge moments, force and moment of a muscle come from the same solve.
+eq::ForceSample LiveForceSource::evaluate_from(eq::ForceSample s, double theta_deg, double alpha_b,
+                                               double alpha_t) const {
   int solves = 0;
-  if (mode_ == Mode::live || !s.biceps.trusted) {
+  const bool moments = s.has_hinge_moments;
+  const bool b_ok = s.biceps.trusted && (!moments || s.biceps_moment.trusted);
+  const bool t_ok = s.triceps.trusted && (!moments || s.triceps_moment.trusted);
+  if (mode_ == Mode::live || !b_ok) {
     s.biceps = live_sample(0, theta_deg, alpha_b, &solves);
+    if (moments) s.biceps_moment = live_moment_sample(0, theta_deg, alpha_b, &solves);
     s.biceps_live = true;
   }
-  if (mode_ == Mode::live || !s.triceps.trusted) {
+  if (mode_ == Mode::live || !t_ok) {
     s.triceps = live_sample(1, theta_deg, alpha_t, &solves);
+    if (moments) s.triceps_moment = live_moment_sample(1, theta_deg, alpha_t, &solves);
     s.triceps_live = true;
   }
   s.levers = levers_.evaluate(theta_deg);
   s.fe_solves = solves;
   return s;
+}
+
+eq::ForceSample LiveForceSource::evaluate(double theta_deg, double alpha_b, double alpha_t) const {
+  return evaluate_from(table_.evaluate(theta_deg, alpha_b, alpha_t), theta_deg, alpha_b, alpha_t);
+}
+
+eq::ForceSample LiveForceSource::evaluate_with_hinge_moments(double theta_deg, double alpha_b, double alpha_t) const {
+  return evaluate_from(table_.evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t), theta_deg, alpha_b, alpha_t);
 }
 
 }  // namespace elbow::model

@@ -45,6 +45,10 @@ class LiveForceSource final : public eq::ForceSource {
   LiveForceSource& operator=(const LiveForceSource&) = delete;
 
   eq::ForceSample evaluate(double theta_deg, double alpha_b, double alpha_t) const override;
+  // The continuum moment: a muscle whose force or hinge moment sample is untrusted (or every
+  // muscle, in live mode) takes both from one live solve (MuscleState::hinge_moment_Nmm).
+  bool has_hinge_moments() const override { return table_.has_hinge_moments(); }
+  eq::ForceSample evaluate_with_hinge_moments(double theta_deg, double alpha_b, double alpha_t) const override;
   const std::vector<double>& theta_nodes() const override { return table_.theta_nodes(); }
   const std::vector<double>& alpha_nodes(eq::Muscle m) const override { return table_.alpha_nodes(m); }
   std::string name() const override { return "table"; }  // what an answer without live data came from
@@ -57,17 +61,24 @@ class LiveForceSource final : public eq::ForceSource {
   double fe_wall_s() const { return fe_wall_s_; }
 
  private:
-  // One muscle's force at (θ, α) from the cache or a live solve; counts the solve in *solves.
-  double live_force_N(int muscle, double theta_deg, double alpha, int* solves) const;
+  struct LiveValues {
+    double force_N, hinge_moment_Nmm;
+  };
+  // One muscle's force and hinge moment at (θ, α) from the cache or a live solve; counts the
+  // solve in *solves.
+  LiveValues live_values(int muscle, double theta_deg, double alpha, int* solves) const;
   eq::SurfaceSample live_sample(int muscle, double theta_deg, double alpha, int* solves) const;
+  eq::SurfaceSample live_moment_sample(int muscle, double theta_deg, double alpha, int* solves) const;
+  eq::ForceSample evaluate_from(eq::ForceSample s, double theta_deg, double alpha_b, double alpha_t) const;
 
   eq::TableForceSource table_;                   // expects this model's hash
   std::array<eq::BicubicSurface, 2> jacobian_;   // the table with holes filled, for slopes only
+  std::array<eq::BicubicSurface, 2> moment_jacobian_;  // the same for the hinge moments (empty without them)
   std::unique_ptr<const LoadedModel> model_;     // stable address: MuscleModel keeps a reference
   eq::LeverArms levers_;                         // the model's own (MODEL.md §2)
   Mode mode_;
   mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
-  mutable std::array<std::map<std::pair<double, double>, double>, 2> cache_;  // (θ, α) → force_N
+  mutable std::array<std::map<std::pair<double, double>, LiveValues>, 2> cache_;  // (θ, α) → live values
   mutable int fe_solves_ = 0;
   mutable double fe_wall_s_ = 0.0;
 };

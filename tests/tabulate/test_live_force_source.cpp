@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -299,4 +300,55 @@ TEST(LiveEquilibrium, AgreesWithTheTableInAtMostThreeLiveEvaluations) {
   const double b = direct_force_N("biceps", kTheta, kAlphaB);
   EXPECT_NEAR(as.biceps_force_N, b, 1e-9 * b);
   EXPECT_NEAR(as.force_N, F, 0.05 * std::abs(F) + 0.1);
+}
+
+// The continuum moment live: a live FE solve's hinge moment at a table node is the table's
+// (another continuation path, the same equilibrium), and a continuum equilibrium on live FE
+// agrees with the table's continuum equilibrium.
+TEST(LiveForceSource, LiveHingeMomentAtANodeIsTheTables) {
+  const auto& c = coarse();
+  ASSERT_EQ(c.table.biceps.hinge_moment_Nmm.size(), c.table.biceps.force_N.size());
+  const auto live = source(c.table, LiveForceSource::Mode::live);
+  ASSERT_TRUE(live->has_hinge_moments());
+  // θ = 65° (index 1); α_B = 0.1 (index 1), α_T = 0.2 (index 2).
+  const eq::ForceSample s = live->evaluate_with_hinge_moments(65.0, 0.1, 0.2);
+  ASSERT_TRUE(s.has_hinge_moments && s.biceps_live && s.triceps_live);
+  EXPECT_EQ(s.fe_solves, 2);  // force and hinge moment of a muscle come from one solve
+  const double mb = c.table.biceps.hinge_moment_Nmm(1, 1), mt = c.table.triceps.hinge_moment_Nmm(1, 2);
+  EXPECT_GT(mb, 0.0);
+  EXPECT_LT(mt, 0.0);
+  EXPECT_NEAR(s.biceps_moment.value, mb, 1e-6 * std::abs(mb) + 1e-3);
+  EXPECT_NEAR(s.triceps_moment.value, mt, 1e-6 * std::abs(mt) + 1e-3);
+  EXPECT_NEAR(s.biceps.value, c.table.biceps.force_N(1, 1), 1e-6 * c.table.biceps.force_N(1, 1));
+  // The table's own interpolated moment at that node is the stored value.
+  const eq::ForceSample tab = eq::TableForceSource(c.table).evaluate_with_hinge_moments(65.0, 0.1, 0.2);
+  EXPECT_NEAR(tab.biceps_moment.value, mb, 1e-12 * std::abs(mb));
+}
+
+TEST(LiveEquilibrium, ContinuumBalanceOnLiveFeAgreesWithTheTables) {
+  const auto& c = coarse();
+  const auto table = std::make_shared<const eq::Engine>(std::make_shared<eq::TableForceSource>(c.table, c.model.sha256));
+  const eq::PredictorCorrector pc(table, std::make_shared<const eq::Engine>(source(c.table, LiveForceSource::Mode::live)));
+  eq::SolveOptions o;
+  o.moment = eq::MomentMode::continuum;
+  const double F = table->state({kTheta, kAlphaB, kAlphaT}, o).force_N;  // the table's continuum root is kTheta
+  const eq::Answer t = table->forward({kAlphaB, kAlphaT, F}, o);
+  ASSERT_TRUE(t.converged) << t.message;
+  EXPECT_NEAR(t.theta_deg, kTheta, 1e-6);
+  o.tol_Nmm = eq::kLiveTol_Nmm;
+  const eq::Answer a = pc.forward({kAlphaB, kAlphaT, F}, o);
+  ASSERT_TRUE(a.converged) << a.message;
+  EXPECT_EQ(a.moment, eq::MomentMode::continuum);
+  EXPECT_EQ(a.source, "live-fe");
+  EXPECT_NEAR(a.theta_deg, t.theta_deg, 0.05);
+  EXPECT_LE(std::abs(a.moment_Nmm), 1e-3);
+  // Direct FE solves at the answer: their hinge moments balance F·l_F.
+  model::MuscleModel b(c.model.config, "biceps"), tr(c.model.config, "triceps");
+  const model::MuscleState sb = b.solve(a.theta_deg, kAlphaB), st = tr.solve(a.theta_deg, kAlphaT);
+  ASSERT_TRUE(sb.converged && st.converged);
+  const double lF = -c.model.config.forearm_length_mm * std::sin(a.theta_deg * std::numbers::pi / 180.0);  // MODEL.md §1
+  EXPECT_LE(std::abs(sb.hinge_moment_Nmm + st.hinge_moment_Nmm + F * lF),
+            1e-3 + 1e-6 * (std::abs(sb.hinge_moment_Nmm) + std::abs(st.hinge_moment_Nmm)));
+  std::printf("[ live     ] continuum forward: table %.6f deg, live %.6f deg (diff %.2e), %d live evaluations\n",
+              t.theta_deg, a.theta_deg, a.theta_deg - t.theta_deg, a.iterations);
 }
