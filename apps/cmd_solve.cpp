@@ -29,6 +29,7 @@ using namespace elbow::eq;
 struct CommonFlags {
   std::string table;
   std::string method = "newton";
+  std::string moment = "lever-arm";
   std::optional<double> tol_Nmm;
   std::optional<double> theta0, theta1, alpha1;
   bool json = false;
@@ -42,6 +43,9 @@ struct CommonFlags {
 void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
   cmd->add_option("--table", f.table, "force table (HDF5, schema v1); default: the shipped data/elbow_table.h5");
   cmd->add_option("--method", f.method, "secant | newton | brent | interp (with --live: the table predictor's)")
+      ->capture_default_str();
+  cmd->add_option("--moment", f.moment,
+                  "lever-arm (the paper's, tendon-excursion lever arms) | continuum (the table's hinge moments)")
       ->capture_default_str();
   cmd->add_option("--tol", f.tol_Nmm, "stop when |M| <= tol, N*mm; default 1e-5 (paper eq. 34), 1e-3 with --live");
   if (with_start) {
@@ -68,6 +72,7 @@ void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
 SolveOptions options_from(const CommonFlags& f) {
   SolveOptions o;
   o.method = parse_method(f.method);
+  o.moment = parse_moment_mode(f.moment);
   o.tol_Nmm = f.tol_Nmm.value_or(f.live ? kLiveTol_Nmm : 1e-5);  // docs/equilibrium.md, Live FE
   o.theta0_deg = f.theta0;
   o.theta1_deg = f.theta1;
@@ -89,7 +94,8 @@ void print_text(const Answer& a) {
   std::printf("%s = %.6f  (M = %.3e N*mm, B = %.4f N, T = %.4f N, %d iterations, %s, %s, error estimate %.2e)\n",
               solved_key(a), solved_value(a), a.moment_Nmm, a.biceps_force_N, a.triceps_force_N, a.iterations,
               a.method.c_str(), a.trusted ? "trusted" : "UNTRUSTED", a.error_estimate);
-  std::printf("source %s, %d FE solves, wall %.3g s", a.source.c_str(), a.fe_solves, a.wall_s);
+  std::printf("source %s, %d FE solves, wall %.3g s, moment %s", a.source.c_str(), a.fe_solves, a.wall_s,
+              moment_mode_name(a.moment).c_str());
   if (a.prediction && a.prediction->converged)
     std::printf("; predicted by the table: %s = %.6f (%d iterations, live - table = %.3e)", solved_key(a),
                 a.prediction->value, a.prediction->iterations, solved_value(a) - a.prediction->value);
@@ -206,6 +212,7 @@ void register_forward(CLI::App* solve) {
   cmd->callback([=] {
     const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
+    engine.require_supported(o);
     if (!batch->empty()) {
       const CsvTable csv = CsvTable::read(*batch);
       const auto cb = csv.column("alpha_b"), ct = csv.column("alpha_t"), cf = csv.column("force_N");
@@ -246,6 +253,7 @@ void register_inverse(CLI::App* solve) {
                        "muscle's activation (and --alpha1 for the start)");
     const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
+    engine.require_supported(o);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
     if (!bo->empty()) {
       const CsvTable csv = CsvTable::read(*batch);
@@ -288,7 +296,9 @@ void register_series(CLI::App* solve) {
     for (std::size_t r = 0; r < csv.size(); ++r)
       steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
     const SolveBackend engine = backend_from(*f);
-    const auto answers = engine.series(steps, options_from(*f));
+    const SolveOptions o = options_from(*f);
+    engine.require_supported(o);
+    const auto answers = engine.series(steps, o);
     if (!f->json) std::printf("t,%s\n", kCsvColumns);
     for (const auto& a : answers) {
       if (!a.converged) {

@@ -29,4 +29,9 @@ std::vector<eq::Answer> SolveBackend::series(const std::vector<eq::SeriesStep>& 
   return live_ ? live_->series(steps, o) : engine_->series(steps, o);
 }
 
+void SolveBackend::require_supported(const eq::SolveOptions& o) const {
+  (live_ ? live_->predictor() : *engine_).require_moment_data(o.moment);
+  if (live_) live_->corrector().require_moment_data(o.moment);
+}
+
 }  // namespace elbow::app

@@ -27,6 +27,9 @@ class SolveBackend {
   eq::Answer inverse(const eq::InverseQuery& q, const eq::SolveOptions& o) const;
   eq::Answer state(const eq::StateQuery& q, const eq::SolveOptions& o) const;
   std::vector<eq::Answer> series(const std::vector<eq::SeriesStep>& steps, const eq::SolveOptions& o) const;
+  // Throws InputError when o asks for what the table cannot give (the continuum moment
+  // without hinge moments), before any query is solved.
+  void require_supported(const eq::SolveOptions& o) const;
 
  private:
   std::shared_ptr<const eq::Engine> engine_;
