@@ -23,6 +23,7 @@ if(ELBOW_BUILD_BENCHMARKS)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE elbow_fe elbow_equilibrium benchmark::benchmark)
-    target_compile_definitions(${name} PRIVATE ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    target_compile_definitions(${name} PRIVATE ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                               ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()

@@ -1,4 +1,5 @@
-// Forward-query latency and batch throughput of the equilibrium engine on the paper's tables.
+// Forward-query latency and batch throughput of the equilibrium engine on the paper's tables
+// (and, per moment balance, on the shipped default table).
 // Run on one core, e.g.: taskset -c 0 build/tests/bench_equilibrium --benchmark_repetitions=10
 #include <benchmark/benchmark.h>
 
@@ -48,6 +49,17 @@ void BM_ForwardBatch(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(qs.size()));
 }
 BENCHMARK(BM_ForwardBatch)->Unit(benchmark::kMillisecond);
+
+// Table 5 step 1 on the shipped default table (it has hinge moments), newton from 60°, in the
+// lever-arm (0) and the continuum (1) balance: the continuum one interpolates two more surfaces.
+void BM_ForwardMoment(benchmark::State& state) {
+  static const Engine e = Engine::from_table(std::string(ELBOW_SOURCE_DIR) + "/data/elbow_table.h5");
+  SolveOptions o;
+  o.moment = static_cast<MomentMode>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(e.forward({0.8858, 0.29, 44.0}, o));
+  state.SetLabel(moment_mode_name(o.moment));
+}
+BENCHMARK(BM_ForwardMoment)->DenseRange(0, 1);
 
 }  // namespace
 
