@@ -104,8 +104,9 @@ TEST(ContinuumDefaultTable, ForwardAnglesAgreeWithAnIndependentRootOfTheStoredHi
     const std::vector<double> roots = independent_roots(t, c.ab, c.at, c.F);
     ASSERT_FALSE(roots.empty()) << c.ab;
     EXPECT_NEAR(a.theta_deg, nearest(roots, a.theta_deg), 0.02) << "alpha_b " << c.ab << ", F " << c.F;
-    std::printf("[ default  ] continuum alpha_b %.4f F %.4f N: engine %.4f deg, independent %.4f deg (%zu roots)\n", c.ab,
-                c.F, a.theta_deg, nearest(roots, a.theta_deg), roots.size());
+    std::printf("[ default  ] continuum alpha_b %.4f F %.4f N: engine %.6f deg, independent %.6f deg (%.1e, %zu roots)\n",
+                c.ab, c.F, a.theta_deg, nearest(roots, a.theta_deg), a.theta_deg - nearest(roots, a.theta_deg),
+                roots.size());
   }
 }
 
