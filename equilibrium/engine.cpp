@@ -376,7 +376,10 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
   a.iterations = 0;
   // A NaN hole in the stencil gives a NaN force: never an answer, even with allow_untrusted.
   a.converged = std::isfinite(a.force_N);
-  if (!a.converged) a.message = "the table has no force data at this state (a NaN hole in the stencil)";
+  if (!a.converged)
+    a.message = o.moment == MomentMode::continuum
+                    ? "the table has no force or hinge-moment data at this state (a NaN hole in the stencil)"
+                    : "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
   return finish(std::move(a), o, tally, start_s);
 }

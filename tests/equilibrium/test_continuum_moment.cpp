@@ -166,6 +166,9 @@ TEST(ContinuumMoment, AMissingHingeMomentIsAHoleOfTheContinuumBalanceOnly) {
     }
     EXPECT_TRUE(refused) << allow;
   }
+  const Answer st = e.state({57.5, 0.5, 0.3}, with(MomentMode::continuum));  // F from a NaN moment: no answer
+  EXPECT_FALSE(st.converged);
+  EXPECT_NE(st.message.find("hinge-moment"), std::string::npos) << st.message;
   const ForceSample s = TableForceSource(t).evaluate_with_hinge_moments(57.5, 0.5, 0.3);
   EXPECT_TRUE(s.triceps.trusted);
   EXPECT_FALSE(s.triceps_moment.trusted);
