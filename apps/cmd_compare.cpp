@@ -30,6 +30,16 @@ struct CompareFlags {
   bool json = false, csv = false;
 };
 
+// --moment: one of the engine's names, or "both".
+MomentMode compare_moment_mode(const std::string& name) {
+  try {
+    return parse_moment_mode(name);
+  } catch (const InputError&) {
+    throw InputError("--moment \"" + name + "\" is not " + moment_mode_name(MomentMode::lever_arm) + ", " +
+                     moment_mode_name(MomentMode::continuum) + " or both");
+  }
+}
+
 std::vector<SeriesStep> read_series(const std::string& path) {
   const CsvTable csv = CsvTable::read(path);
   const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"), cf = csv.column("force_N");
@@ -202,8 +212,8 @@ json optional_json(const std::optional<double>& v) { return v ? json(*v) : json(
 void print_both_json(const ForceSetup& setup, const BothModes& m) {
   json out = setup_json(setup);
   out["moment"] = "both";
-  out["lever-arm"] = comparison_json(m.lever_arm);
-  out["continuum"] = comparison_json(m.continuum);
+  out[moment_mode_name(MomentMode::lever_arm)] = comparison_json(m.lever_arm);
+  out[moment_mode_name(MomentMode::continuum)] = comparison_json(m.continuum);
   json diffs = json::array();
   for (std::size_t k = 0; k < m.lever_arm.rows.size(); ++k)
     diffs.push_back({{"scenario", m.lever_arm.rows[k].scenario},
@@ -286,7 +296,7 @@ void print_both_text(const ForceSetup& setup, const BothModes& m) {
     }
     std::printf("\n");
     for (const auto* r : {&a, &b}) {
-      const char* mode = r == &a ? "lever-arm" : "continuum";
+      const std::string mode = moment_mode_name(r == &a ? MomentMode::lever_arm : MomentMode::continuum);
       if (!r->table.answer) notes.push_back(r->scenario + ", " + mode + " table: " + r->table.error);
       if (!r->live.answer) notes.push_back(r->scenario + ", " + mode + " live FE: " + r->live.error);
     }
@@ -322,8 +332,7 @@ void register_compare_command(CLI::App& app) {
     SolveOptions to;
     to.method = parse_method(f->method);
     const bool both = f->moment == "both";
-    if (!both && f->moment != "lever-arm" && f->moment != "continuum")
-      throw InputError("--moment \"" + f->moment + "\" is not lever-arm, continuum or both");
+    const MomentMode mode = both ? MomentMode::continuum : compare_moment_mode(f->moment);
     SolveOptions lo = to;
     lo.tol_Nmm = f->tol_Nmm.value_or(kLiveTol_Nmm);
     if (!(lo.tol_Nmm > 0.0) || !std::isfinite(lo.tol_Nmm)) throw InputError("--tol must be > 0");
@@ -332,7 +341,7 @@ void register_compare_command(CLI::App& app) {
     const auto table = table_engine(setup);
     const PredictorCorrector live(table, live_engine(setup));
     // Refused before any FE solve: a table without hinge moments cannot give the continuum side.
-    if (both || f->moment == "continuum") table->require_moment_data(MomentMode::continuum);
+    table->require_moment_data(mode);
     if (!f->effective_lever_arms.empty())
       write_effective_lever_arms_csv(f->effective_lever_arms, effective_lever_arms(setup.table));
     const auto run = [&](MomentMode mode) {
@@ -351,7 +360,6 @@ void register_compare_command(CLI::App& app) {
       else
         print_both_text(setup, m);
     } else {
-      const MomentMode mode = parse_moment_mode(f->moment);
       const Comparison c = run(mode);
       converged = c.all_converged();
       if (f->json)
