@@ -42,7 +42,7 @@ void register_muscle_commands(CLI::App& app) {
     if (!s.converged)
       throw NotConverged(opt->muscle + " at theta " + std::to_string(opt->theta_deg) + ", alpha " +
                          std::to_string(opt->alpha) + ": " + s.failure);
-    if (!opt->vtu.empty()) model::write_vtu(opt->vtu, m.solver(), {s.fibre_stretch, model::nodal_contact_pressure_MPa(m.solver())});
+    if (!opt->vtu.empty()) model::write_vtu(opt->vtu, m.solver(), {s.fibre_stretch, model::nodal_contact_pressure_MPa(m.solver()), {}});
     if (opt->json) {
       nlohmann::json j{{"muscle", opt->muscle},
                        {"theta_deg", s.theta_deg},

@@ -37,9 +37,15 @@ std::vector<double> nodal_contact_pressure_MPa(const fe::StaticSolver& solver) {
 
 int vtk_to_hex27(int k) { return vtk_ijk[k][0] + 3 * vtk_ijk[k][1] + 9 * vtk_ijk[k][2]; }
 
-void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields) {
-  const fe::Mesh& mesh = solver.mesh();
+namespace {
+
+template <typename Position>
+void write_vtu_file(const std::string& path, const fe::Mesh& mesh, Position node_position, const VtuFields& fields) {
   const int n_nodes = mesh.n_nodes(), n_el = mesh.n_elements();
+  for (const VtuCellScalar& c : fields.cell_scalars)
+    if (c.values.size() != std::size_t(n_el))
+      throw InputError(path + ": cell field " + c.name + " has " + std::to_string(c.values.size()) + " values for " +
+                       std::to_string(n_el) + " cells");
   const std::string tmp = path + ".tmp";
   std::ofstream out(tmp);
   if (!out) throw InputError(path + ": cannot write VTU file");
@@ -48,7 +54,7 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
       << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n_nodes << "\" NumberOfCells=\"" << n_el << "\">\n";
   out << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (int n = 0; n < n_nodes; ++n) {
-    const fe::Vec3 x = solver.node_position(n);
+    const fe::Vec3 x = node_position(n);
     out << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
   }
   out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n";
@@ -62,7 +68,7 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
   out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement_mm\">\n"
       << "<DataArray type=\"Float64\" Name=\"displacement_mm\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (int n = 0; n < n_nodes; ++n) {
-    const fe::Vec3 u = solver.node_position(n) - mesh.X[n];
+    const fe::Vec3 u = node_position(n) - mesh.X[n];
     out << u[0] << ' ' << u[1] << ' ' << u[2] << '\n';
   }
   out << "</DataArray>\n";
@@ -95,6 +101,7 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
     cell_scalar("fibre_stretch_min", [&](int e) { return stat(e, 1); });
     cell_scalar("fibre_stretch_max", [&](int e) { return stat(e, 2); });
   }
+  for (const VtuCellScalar& c : fields.cell_scalars) cell_scalar(c.name.c_str(), [&](int e) { return c.values[e]; });
   out << "<DataArray type=\"Float64\" Name=\"fibre_direction\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (int e = 0; e < n_el; ++e) {
     const fe::Vec3 a = mesh.tissue[e].fibre[13];  // the element's centre Gauss point
@@ -104,6 +111,16 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
   out.close();
   if (!out) throw InputError(path + ": writing the VTU file failed");
   std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields) {
+  write_vtu_file(path, solver.mesh(), [&](int n) { return solver.node_position(n); }, fields);
+}
+
+void write_vtu(const std::string& path, const fe::Mesh& mesh, const VtuFields& fields) {
+  write_vtu_file(path, mesh, [&](int n) { return mesh.X[n]; }, fields);
 }
 
 }  // namespace elbow::model

@@ -9,9 +9,15 @@
 
 namespace elbow::model {
 
+struct VtuCellScalar {
+  std::string name;
+  std::vector<double> values;  // one per element
+};
+
 struct VtuFields {
   std::vector<float> fibre_stretch;     // [n_elements × 27], as in MuscleState
   std::vector<double> contact_pressure_MPa;  // per node (empty: not written)
+  std::vector<VtuCellScalar> cell_scalars;   // further cell fields, written as given
 };
 
 // Contact pressure per node for display: the largest |t| of the 5×5 face Gauss points that
@@ -21,6 +27,9 @@ std::vector<double> nodal_contact_pressure_MPa(const fe::StaticSolver& solver);
 
 // Writes atomically (temp file + rename). Throws elbow::InputError if the path is unwritable.
 void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields);
+// The same file for the undeformed mesh (displacement zero), e.g. for fields read from a table,
+// which stores no displacements.
+void write_vtu(const std::string& path, const fe::Mesh& mesh, const VtuFields& fields);
 
 // Position in our tensor-product hex27 order of VTK's node k (VTK_TRIQUADRATIC_HEXAHEDRON).
 int vtk_to_hex27(int k);

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fe_core/errors.hpp"
 #include "fe_core/hex27.hpp"
 #include "tabulate/vtu_output.hpp"
 
@@ -39,7 +40,7 @@ TEST(Vtu, FileHasPointsCellsAndFields) {
   const auto dir = std::filesystem::temp_directory_path() / ("elbow_vtu_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "block.vtu").string();
-  model::write_vtu(path, solver, {std::vector<float>(2 * 27, 1.1f), {}});
+  model::write_vtu(path, solver, {std::vector<float>(2 * 27, 1.1f), {}, {}});
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -50,5 +51,27 @@ TEST(Vtu, FileHasPointsCellsAndFields) {
   const std::size_t types_at = text.find("Name=\"types\" format=\"ascii\">\n29\n29\n</DataArray>");
   EXPECT_NE(types_at, std::string::npos);  // both cells are VTK_TRIQUADRATIC_HEXAHEDRON
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Vtu, UndeformedMeshCarriesGivenCellFields) {
+  const fe::Mesh mesh = fe::box_mesh(fe::Vec3(2, 2, 4), {1, 1, 2});
+  const auto dir = std::filesystem::temp_directory_path() / ("elbow_vtu_cells_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "cells.vtu").string();
+  model::write_vtu(path, mesh, {{}, {}, {{"fibre_stretch_change_mean", {0.25, -0.5}}}});
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("Name=\"fibre_stretch_change_mean\" format=\"ascii\">\n0.25\n-0.5\n</DataArray>"), std::string::npos);
+  // undeformed: the displacement of every node is zero
+  const std::size_t u_at = text.find("Name=\"displacement_mm\" NumberOfComponents=\"3\" format=\"ascii\">\n0 0 0\n");
+  EXPECT_NE(u_at, std::string::npos);
+  // a field with the wrong length is refused before anything is written
+  const std::string bad = (dir / "bad.vtu").string();
+  EXPECT_THROW(model::write_vtu(bad, mesh, {{}, {}, {{"short", {1.0}}}}), InputError);
+  EXPECT_FALSE(std::filesystem::exists(bad));
+  EXPECT_FALSE(std::filesystem::exists(bad + ".tmp"));
   std::filesystem::remove_all(dir);
 }
