@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/csv_table.hpp"
@@ -280,7 +281,12 @@ void register_series(CLI::App* solve) {
   auto input = std::make_shared<std::string>();
   add_common(cmd, *f, true);
   cmd->add_option("--input", *input, "CSV with columns t, alpha_b, alpha_t, force_N")->required();
+  auto exports = std::make_shared<SeriesExportPaths>();
+  cmd->add_option("--sto", exports->sto, "also write the motion (time, r_elbow_flex) as OpenSim .sto");
+  cmd->add_option("--mot", exports->mot, "also write the motion as OpenSim .mot");
+  cmd->add_option("--sto-forces", exports->sto_forces, "also write activations and forces as OpenSim .sto");
   cmd->callback([=] {
+    check_series_export_paths(*exports);
     const CsvTable csv = CsvTable::read(*input);
     const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"),
                cf = csv.column("force_N");
@@ -299,6 +305,7 @@ void register_series(CLI::App* solve) {
       }
       emit_row(a, f->json);
     }
+    write_series_exports(*exports, answers);
   });
 }
 
