@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   elbow::app::register_calibrate_command(app);
   elbow::app::register_tabulate_command(app);
   elbow::app::register_compare_command(app);
+  elbow::app::register_export_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
