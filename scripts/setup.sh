@@ -3,6 +3,7 @@
 # libopenblas0-pthread replaces the reference BLAS under UMFPACK (about 2.5x faster
 # factorisations). The pthread flavour is safe for concurrent callers (the serial one is not);
 # the program pins it to one thread per caller (fe_core/sparse_solver.cpp).
+# The Python packages are for scripts/figures.py and its tests (run with /usr/bin/python3).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -10,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libssl-dev
   libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev
+  python3-matplotlib python3-pil python3-h5py python3-numpy python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

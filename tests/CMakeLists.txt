@@ -26,3 +26,11 @@ if(ELBOW_BUILD_BENCHMARKS)
     target_compile_definitions(${name} PRIVATE ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
 endif()
+
+# scripts/figures.py and the export files (.sto, .pvd/.vtu): pytest on Debian's python3 with
+# python3-matplotlib, -h5py, -numpy, -pytest (scripts/setup.sh), on tables the tests make.
+add_test(NAME figures_and_exports
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/figures)
+set_tests_properties(figures_and_exports PROPERTIES
+                     ENVIRONMENT "ELBOW_BIN=$<TARGET_FILE:elbow>;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg"
+                     TIMEOUT 600)
