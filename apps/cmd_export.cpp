@@ -96,6 +96,7 @@ struct FieldOptions {
 void export_fields_command(const FieldOptions& o) {
   const eq::ForceTable t = eq::read_table(o.table);
   const FieldSelection sel{eq::parse_muscle(o.muscle), o.alpha, o.theta_deg};
+  require_fields(t, sel.muscle);  // before the model: an imported table has none to parse
   // The mesh is the model's: the one the table was made with unless --model says otherwise.
   const model::LoadedModel loaded = o.model.empty() ? model::parse_model_config(t.model_config, o.table + " model_config")
                                                     : model::load_model_config(o.model);

@@ -85,12 +85,17 @@ std::size_t grid_index(const std::vector<double>& axis, double value, const std:
   throw InputError(what + " " + format_number(value) + " is not a node of the table (nodes: " + nodes + ")");
 }
 
+void require_fields(const eq::ForceTable& table, eq::Muscle muscle) {
+  const eq::MuscleTable& m = muscle == eq::Muscle::biceps ? table.biceps : table.triceps;
+  if (m.fibre_stretch.empty())
+    throw InputError(eq::muscle_name(muscle) + ": the table has no fibre_stretch fields (tabulate with --fields)");
+}
+
 FieldExportReport export_fields(const eq::ForceTable& table, const fe::Mesh& mesh, const FieldSelection& sel,
                                 const std::string& pvd_path) {
   const std::string name = eq::muscle_name(sel.muscle);
   const eq::MuscleTable& m = sel.muscle == eq::Muscle::biceps ? table.biceps : table.triceps;
-  if (m.fibre_stretch.empty())
-    throw InputError(name + ": the table has no fibre_stretch fields (tabulate with --fields)");
+  require_fields(table, sel.muscle);
   if (m.n_elements != mesh.n_elements())
     throw InputError(name + ": the table's fields have " + std::to_string(m.n_elements) + " elements, the model's mesh " +
                      std::to_string(mesh.n_elements()) + " (give the --model the table was made with)");

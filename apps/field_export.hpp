@@ -24,6 +24,9 @@ struct FieldExportReport {
   std::vector<double> skipped_theta_deg;    // not converged (with or without contact): no file
 };
 
+// Throws InputError unless the table holds fibre_stretch for the muscle.
+void require_fields(const eq::ForceTable& table, eq::Muscle muscle);
+
 // Index of value in axis (within 1e-6), or InputError naming what and the nodes.
 std::size_t grid_index(const std::vector<double>& axis, double value, const std::string& what);
 

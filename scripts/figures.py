@@ -389,7 +389,7 @@ def stretch_change_percent(table, m, i, j):
 def fig10_fibre_stretch_change(table, elbow, out, fmt):
     if any("fibre_fields" not in table[m] for m in MUSCLES):
         return skip("fig10_fibre_stretch_change", "the table has no fibre_stretch / fibre_stretch_no_contact fields")
-    fig, ax = new_figure("fig10_fibre_stretch_change", 2, 4, sharex=True)
+    fig, ax = new_figure("fig10_fibre_stretch_change", 2, 4)  # own x range per state: they differ tenfold
     rows = []
     for r, m in enumerate(MUSCLES):
         for c, (label, i, j) in enumerate(fig10_states(table, m)):
@@ -407,7 +407,7 @@ def fig10_fibre_stretch_change(table, elbow, out, fmt):
             export_fields_state(elbow, table["path"], m, th, al, os.path.join(out, f"fig10_{m}_{label}_a{al:g}.pvd"))
         ax[r, 0].set_ylabel("Gauss points")
     for a in ax[1]:
-        a.set_xlabel("fibre-stretch change by contact (%)", fontsize=6)
+        a.set_xlabel("Δλ by contact (% of λ without)", fontsize=6)
     footer(fig, table)
     return save(fig, "fig10_fibre_stretch_change", ["muscle", "state", "theta_deg", "alpha", "bin_lo_percent",
                                                      "bin_hi_percent", "count"], rows, out, fmt)

@@ -95,15 +95,28 @@ def test_export_fields_column_is_a_pvd_series_over_theta(elbow, field_table, tmp
     np.testing.assert_allclose(cells["fibre_stretch_no_contact_mean"], b[-1].mean(axis=1), rtol=1e-6)
 
 
-@pytest.mark.parametrize("args", [
-    ["export-fields", "{paper}", "--muscle", "biceps", "--alpha", "1", "--pvd", "{tmp}/x.pvd"],  # no fields
-    ["export-fields", "{fields}", "--muscle", "biceps", "--alpha", "0.55", "--pvd", "{tmp}/x.pvd"],  # not a node
-    ["export-fields", "{fields}", "--muscle", "elbow", "--alpha", "1", "--pvd", "{tmp}/x.pvd"],
-    ["export-table", "{tmp}/missing.h5", "--sto", "{tmp}/out"],
+@pytest.mark.parametrize("args,says", [
+    (["export-fields", "{paper}", "--muscle", "biceps", "--alpha", "1", "--pvd", "{tmp}/x.pvd"], "no fibre_stretch"),
+    (["export-fields", "{fields}", "--muscle", "biceps", "--alpha", "0.55", "--pvd", "{tmp}/x.pvd"], "not a node"),
+    (["export-fields", "{fields}", "--muscle", "biceps", "--alpha", "1", "--theta", "10.5", "--pvd", "{tmp}/x.pvd"],
+     "theta 10.5 is not a node"),
+    (["export-fields", "{fields}", "--muscle", "elbow", "--alpha", "1", "--pvd", "{tmp}/x.pvd"], "is not biceps or triceps"),
+    (["export-fields", "{fields}", "--muscle", "biceps", "--alpha", "1", "--pvd", "{tmp}/no/x.pvd"], "does not exist"),
+    (["export-table", "{tmp}/missing.h5", "--sto", "{tmp}/out"], "missing.h5"),
 ])
-def test_bad_export_input_is_one_line_and_exit_2(elbow, paper_table, field_table, tmp_path, args):
+def test_bad_export_input_is_one_line_and_exit_2(elbow, paper_table, field_table, tmp_path, args, says):
     args = [a.format(paper=paper_table, fields=field_table, tmp=tmp_path) for a in args]
     p = run([elbow, *args], check=False)
     assert p.returncode == 2, p.stderr
     assert p.stderr.count("\n") == 1 and p.stderr.startswith("elbow: error: ") and p.stdout == ""
+    assert says in p.stderr
+    assert not os.path.exists(tmp_path / "x.pvd")
+
+
+def test_export_fields_at_a_node_without_data_is_exit_3(elbow, field_table, tmp_path):
+    with h5py.File(field_table, "r") as h:
+        theta5 = h["grid/theta_deg"][5]  # not converged without contact at alpha = 1 (conftest)
+    p = run([elbow, "export-fields", field_table, "--muscle", "biceps", "--alpha", "1", "--theta", "%g" % theta5,
+             "--pvd", str(tmp_path / "x.pvd")], check=False)
+    assert p.returncode == 3 and p.stderr.count("\n") == 1 and "no converged node" in p.stderr
     assert not os.path.exists(tmp_path / "x.pvd")
