@@ -286,13 +286,13 @@ void register_series(CLI::App* solve) {
   cmd->add_option("--mot", exports->mot, "also write the motion as OpenSim .mot");
   cmd->add_option("--sto-forces", exports->sto_forces, "also write activations and forces as OpenSim .sto");
   cmd->callback([=] {
-    check_series_export_paths(*exports);
     const CsvTable csv = CsvTable::read(*input);
     const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"),
                cf = csv.column("force_N");
     std::vector<SeriesStep> steps;
     for (std::size_t r = 0; r < csv.size(); ++r)
       steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
+    check_series_exports(*exports, steps);
     const SolveBackend engine = backend_from(*f);
     const auto answers = engine.series(steps, options_from(*f));
     if (!f->json) std::printf("t,%s\n", kCsvColumns);

@@ -41,13 +41,17 @@ StoTable forces(const std::vector<eq::Answer>& answers) {
 
 }  // namespace
 
-void check_series_export_paths(const SeriesExportPaths& paths) {
+void check_series_exports(const SeriesExportPaths& paths, const std::vector<eq::SeriesStep>& steps) {
   for (const std::string* p : {&paths.sto, &paths.mot, &paths.sto_forces}) {
     if (p->empty()) continue;
     const std::filesystem::path dir = std::filesystem::path(*p).parent_path();
     if (!dir.empty() && !std::filesystem::is_directory(dir))
       throw InputError(*p + ": directory " + dir.string() + " does not exist");
   }
+  if (!paths.any()) return;
+  for (std::size_t k = 1; k < steps.size(); ++k)
+    if (!(steps[k].t > steps[k - 1].t))
+      throw InputError("series step " + std::to_string(k + 1) + ": t must increase strictly for --sto/--mot (it is OpenSim's time)");
 }
 
 void write_series_exports(const SeriesExportPaths& paths, const std::vector<eq::Answer>& answers) {

@@ -15,11 +15,11 @@ struct SeriesExportPaths {
   bool any() const { return !sto.empty() || !mot.empty() || !sto_forces.empty(); }
 };
 
-// Throws elbow::InputError if an output's directory does not exist, before anything is solved.
-void check_series_export_paths(const SeriesExportPaths& paths);
+// Throws elbow::InputError, before anything is solved, if an output's directory does not exist
+// or, with any output asked, the steps' t (OpenSim's time) does not increase strictly.
+void check_series_exports(const SeriesExportPaths& paths, const std::vector<eq::SeriesStep>& steps);
 
-// Writes the requested files from converged answers (their t is OpenSim's time, so it must
-// increase strictly; InputError otherwise).
+// Writes the requested files from the converged answers of those steps.
 void write_series_exports(const SeriesExportPaths& paths, const std::vector<eq::Answer>& answers);
 
 }  // namespace elbow::app

@@ -41,6 +41,18 @@ def test_series_storage_into_a_missing_directory_is_bad_input(elbow, paper_table
     p = run([elbow, "solve", "series", "--table", paper_table, "--input", TABLE5_CSV, "--no-live-fallback",
              "--sto", str(tmp_path / "no" / "x.sto")], check=False)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and p.stdout == ""
+    assert "does not exist" in p.stderr
+
+
+def test_series_storage_needs_increasing_time_before_solving(elbow, paper_table, tmp_path):
+    series = tmp_path / "back.csv"
+    series.write_text("t,alpha_b,alpha_t,force_N\n1,0.8858,0.29,44\n1,0.32,0.29,44\n")
+    p = run([elbow, "solve", "series", "--table", paper_table, "--input", str(series), "--no-live-fallback",
+             "--mot", str(tmp_path / "x.mot")], check=False)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and p.stdout == ""
+    assert "t must increase strictly" in p.stderr and not (tmp_path / "x.mot").exists()
+    # without a storage file the same series is fine: the rule is OpenSim's, not the solver's
+    run([elbow, "solve", "series", "--table", paper_table, "--input", str(series), "--no-live-fallback"])
 
 
 def test_export_table_storage_files_hold_the_table(elbow, field_table, tmp_path):

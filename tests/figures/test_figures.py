@@ -57,11 +57,14 @@ def test_every_figure_is_a_png_of_the_documented_size(png_out):
         assert os.path.getsize(os.path.join(png_out, name + ".csv")) > 0
 
 
-def test_svg_output_is_svg_of_the_page_width(elbow, paper_table, tmp_path):
+def test_svg_and_pdf_output_have_the_page_width(elbow, paper_table, tmp_path):
     run([PYTHON, SCRIPT, "--table", paper_table, "--out", str(tmp_path), "--format", "svg", "--elbow", elbow])
     root = ET.parse(tmp_path / "fig6_forces.svg").getroot()
     assert root.tag == "{http://www.w3.org/2000/svg}svg"
     assert root.get("width") == "468pt" and root.get("height") == "432pt"  # 6.5 x 6.0 in at 72 pt/in
+    run([PYTHON, SCRIPT, "--table", paper_table, "--out", str(tmp_path), "--format", "pdf", "--elbow", elbow])
+    pdf = (tmp_path / "fig8_moments.pdf").read_bytes()
+    assert pdf.startswith(b"%PDF-") and b"/MediaBox [ 0 0 468 201.6 ]" in pdf  # 6.5 x 2.8 in
 
 
 def test_fig6_data_is_the_table_and_errors_follow_model_md(png_out, field_table):
