@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/csv_table.hpp"
@@ -288,6 +289,10 @@ void register_series(CLI::App* solve) {
   auto input = std::make_shared<std::string>();
   add_common(cmd, *f, true);
   cmd->add_option("--input", *input, "CSV with columns t, alpha_b, alpha_t, force_N")->required();
+  auto exports = std::make_shared<SeriesExportPaths>();
+  cmd->add_option("--sto", exports->sto, "also write the motion (time, r_elbow_flex) as OpenSim .sto");
+  cmd->add_option("--mot", exports->mot, "also write the motion as OpenSim .mot");
+  cmd->add_option("--sto-forces", exports->sto_forces, "also write activations and forces as OpenSim .sto");
   cmd->callback([=] {
     const CsvTable csv = CsvTable::read(*input);
     const auto c_t = csv.column("t"), cb = csv.column("alpha_b"), ct = csv.column("alpha_t"),
@@ -295,6 +300,7 @@ void register_series(CLI::App* solve) {
     std::vector<SeriesStep> steps;
     for (std::size_t r = 0; r < csv.size(); ++r)
       steps.push_back({csv.number(r, c_t), csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)});
+    check_series_exports(*exports, steps);
     const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
     engine.require_supported(o);
@@ -309,6 +315,7 @@ void register_series(CLI::App* solve) {
       }
       emit_row(a, f->json);
     }
+    write_series_exports(*exports, answers);
   });
 }
 
