@@ -1,16 +1,16 @@
-// `elbow muscle-force`: one state (muscle, θ, α) of the upper-limb FE model.
+// `elbow muscle-force` (one state of the upper-limb FE model, apps/muscle_force.hpp) and
+// `elbow lever-arms`.
 #include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/muscle_force.hpp"
 #include "fe_core/errors.hpp"
 #include "equilibrium/lever_arms.hpp"
 #include "tabulate/attachment_lever_arms.hpp"
 #include "tabulate/model_config.hpp"
-#include "tabulate/muscle_model.hpp"
-#include "tabulate/vtu_output.hpp"
 
 namespace elbow::app {
 namespace {
@@ -35,38 +35,16 @@ void register_muscle_commands(CLI::App& app) {
   cmd->add_flag("--no-contact", opt->no_contact, "switch muscle-bone contact off (paper Fig. 10 comparison)");
   cmd->add_option("--vtu", opt->vtu, "write the deformed mesh with tissue and fibre fields (ParaView .vtu)");
   cmd->callback([opt] {
-    model::check_state_input(opt->theta_deg, opt->alpha);
-    const model::LoadedModel loaded = model::load_model_config(opt->model);
-    model::MuscleModel m(loaded.config, opt->muscle, !opt->no_contact);
-    const model::MuscleState s = m.solve(opt->theta_deg, opt->alpha);
-    if (!s.converged)
-      throw NotConverged(opt->muscle + " at theta " + std::to_string(opt->theta_deg) + ", alpha " +
-                         std::to_string(opt->alpha) + ": " + s.failure);
-    if (!opt->vtu.empty()) model::write_vtu(opt->vtu, m.solver(), {s.fibre_stretch, model::nodal_contact_pressure_MPa(m.solver())});
+    const MuscleForceResult r =
+        solve_muscle_force({opt->muscle, opt->theta_deg, opt->alpha, !opt->no_contact, opt->model, opt->vtu});
+    require_converged(r);
+    const model::MuscleState& s = r.state;
     if (opt->json) {
-      nlohmann::json j{{"muscle", opt->muscle},
-                       {"theta_deg", s.theta_deg},
-                       {"alpha", s.alpha},
-                       {"force_N", s.force_N},
-                       {"reaction_N", {s.reaction_N[0], s.reaction_N[1], s.reaction_N[2]}},
-                       {"hinge_moment_Nmm", s.hinge_moment_Nmm},
-                       {"contact", m.solver().contact_enabled()},
-                       {"contact_force_N", s.contact_force_N},
-                       {"contact_normal_integral_N", s.contact_normal_integral_N},
-                       {"max_penetration_mm", s.max_penetration_mm},
-                       {"mean_fibre_stretch", s.mean_fibre_stretch_muscle},
-                       {"mean_fibre_stretch_all_points", s.mean_fibre_stretch_all},
-                       {"newton_iterations", s.newton_iterations},
-                       {"load_steps", s.load_steps},
-                       {"residual_N", s.residual_N},
-                       {"converged", s.converged},
-                       {"model_sha256", loaded.sha256},
-                       {"wall_s", s.wall_s}};
-      std::printf("%s\n", j.dump(2).c_str());
+      std::printf("%s\n", muscle_force_to_json(r).dump(2).c_str());
     } else {
       std::printf("%s at theta = %.3f deg, alpha = %.4f: force %.3f N, hinge moment %.1f N*mm, contact force %.3f N%s\n",
                   opt->muscle.c_str(), s.theta_deg, s.alpha, s.force_N, s.hinge_moment_Nmm, s.contact_force_N,
-                  m.solver().contact_enabled() ? "" : " (contact off)");
+                  r.contact ? "" : " (contact off)");
       std::printf("  mean fibre stretch %.4f (muscle tissue), %.4f (all points); %d load steps, %d Newton iterations, %.2f s\n",
                   s.mean_fibre_stretch_muscle, s.mean_fibre_stretch_all, s.load_steps, s.newton_iterations, s.wall_s);
     }
