@@ -29,6 +29,12 @@ endif()
 
 option(ELBOW_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ELBOW_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(ELBOW_BUILD_PYTHON "Build the Python module elbow (pybind11) into build/python/elbow" ON)
+# The Python extension is a shared object that links the static libraries: their code must be
+# position-independent.
+if(ELBOW_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
@@ -56,4 +62,9 @@ if(ELBOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(): python/tests registers the pytest suites with CTest.
+if(ELBOW_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -3,6 +3,8 @@
 # libopenblas0-pthread replaces the reference BLAS under UMFPACK (about 2.5x faster
 # factorisations). The pthread flavour is safe for concurrent callers (the serial one is not);
 # the program pins it to one thread per caller (fe_core/sparse_solver.cpp).
+# The Python module (python/) builds against Debian's python3 with pybind11; its tests use
+# NumPy, pytest and (the Table 5 example) Matplotlib from Debian's archive too.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -10,6 +12,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libssl-dev
   libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do
