@@ -438,11 +438,13 @@ struct CodedStrings {
     if (k == values.size()) values.push_back(s);
     codes[i] = static_cast<std::uint8_t>(k);  // a handful of names: method, source
   }
+  // One value (the usual case: a batch has one method and one source) is a read-only
+  // broadcast view of it, which costs no memory per query.
   py::object to_numpy(const py::tuple& shape) const {
     py::module_ np = py::module_::import("numpy");
+    if (values.size() <= 1) return np.attr("broadcast_to")(np.attr("array")(values.empty() ? "" : values[0]), shape);
     py::array_t<std::uint8_t> c(static_cast<py::ssize_t>(codes.size()), codes.data());
-    py::object names = np.attr("array")(py::cast(values.empty() ? std::vector<std::string>{""} : values));
-    return names.attr("__getitem__")(c).attr("reshape")(shape);
+    return np.attr("array")(py::cast(values)).attr("__getitem__")(c).attr("reshape")(shape);
   }
 };
 
@@ -511,7 +513,7 @@ py::dict Engine::forward_batch(const py::object& alpha_b, const py::object& alph
   }
 
   py::dict out;
-  out["scenario"] = CodedStrings{{eq::scenario_name(eq::Scenario::forward)}, std::vector<std::uint8_t>(n)}.to_numpy(in.shape);
+  out["scenario"] = CodedStrings{{eq::scenario_name(eq::Scenario::forward)}, {}}.to_numpy(in.shape);
   for (std::size_t c = 0; c < doubles.size(); ++c) out[kDoubleColumns[c].key] = doubles[c];
   for (std::size_t c = 0; c < ints.size(); ++c) out[kIntColumns[c].key] = ints[c];
   for (std::size_t c = 0; c < bools.size(); ++c) out[kBoolColumns[c].key] = bools[c];
