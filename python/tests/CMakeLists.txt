@@ -13,6 +13,8 @@ foreach(test_file ${ELBOW_PYTEST_FILES})
                    ELBOW_BIN=$<TARGET_FILE:elbow>
                    ELBOW_WRITE_COARSE_MODEL=$<TARGET_FILE:elbow_write_coarse_model>
                    ELBOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   ELBOW_BUILD_DIR=${CMAKE_BINARY_DIR} ELBOW_CMAKE=${CMAKE_COMMAND}
+                   ELBOW_PYTHON_INSTALL_DIR=${ELBOW_PYTHON_INSTALL_DIR}
                    MPLBACKEND=Agg
                    ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
 endforeach()
