@@ -24,12 +24,14 @@ def queries(n):
 
 
 def timed(fn, repetitions):
-    times = []
+    """Median wall and process CPU time of fn(), s (CPU time: what a shared core cannot hide)."""
+    wall, cpu = [], []
     for _ in range(repetitions):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main():
@@ -51,14 +53,14 @@ def main():
         for t in threads:
             t.join()
 
-    s = timed(batches, args.repetitions)
+    s, cpu = timed(batches, args.repetitions)
     n = args.queries * args.threads
-    print(f"forward_batch: {n} queries in {s:.3f} s (median of {args.repetitions}) -> {n / s / 1e6:.2f} M queries/s, "
-          f"{s / n * 1e6:.3f} us/query, {args.threads} thread(s)")
+    print(f"forward_batch: {n} queries, {args.threads} thread(s), median of {args.repetitions}: wall {s:.3f} s -> "
+          f"{n / s / 1e6:.2f} M queries/s; CPU {cpu:.3f} s -> {n / cpu / 1e6:.2f} M queries/s per core")
 
     calls = 20_000
-    s = timed(lambda: [engine.forward(ab[i], at[i], f[i]) for i in range(calls)], args.repetitions)
-    print(f"forward (one Result per call): {calls / s / 1e3:.1f} k calls/s, {s / calls * 1e6:.2f} us/call")
+    s, cpu = timed(lambda: [engine.forward(ab[i], at[i], f[i]) for i in range(calls)], args.repetitions)
+    print(f"forward (one Result per call): wall {s / calls * 1e6:.2f} us/call, CPU {cpu / calls * 1e6:.2f} us/call")
 
 
 if __name__ == "__main__":
