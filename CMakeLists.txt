@@ -51,6 +51,7 @@ add_subdirectory(fe_core)
 add_subdirectory(equilibrium)
 add_subdirectory(tabulate)
 add_subdirectory(apps)
+add_subdirectory(service)
 
 if(ELBOW_BUILD_TESTS)
   enable_testing()

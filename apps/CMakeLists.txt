@@ -9,6 +9,6 @@ target_compile_definitions(elbow_frontend PRIVATE ELBOW_DEFAULT_TABLE="${PROJECT
 file(GLOB ELBOW_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM ELBOW_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/force_setup.cpp ${CMAKE_CURRENT_SOURCE_DIR}/solve_backend.cpp)
 add_executable(elbow ${ELBOW_APP_SOURCES})
-target_link_libraries(elbow PRIVATE elbow_frontend CLI11::CLI11)
+target_link_libraries(elbow PRIVATE elbow_frontend elbow_service CLI11::CLI11)
 target_compile_definitions(elbow PRIVATE ELBOW_PAPER_TABLES="${PROJECT_SOURCE_DIR}/tests/data/paper_force_tables.csv"
                                          ELBOW_TABLE5_SERIES="${PROJECT_SOURCE_DIR}/data/table5_series.csv")

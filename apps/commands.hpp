@@ -13,5 +13,6 @@ void register_muscle_commands(CLI::App& app);      // cmd_muscle.cpp: muscle-for
 void register_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
 void register_tabulate_command(CLI::App& app);     // cmd_tabulate.cpp
 void register_compare_command(CLI::App& app);      // cmd_compare.cpp
+void register_serve_command(CLI::App& app);        // cmd_serve.cpp: the lookup service
 
 }  // namespace elbow::app

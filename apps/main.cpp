@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   elbow::app::register_calibrate_command(app);
   elbow::app::register_tabulate_command(app);
   elbow::app::register_compare_command(app);
+  elbow::app::register_serve_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,390 @@
+#include "service/lookup_service.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "equilibrium/answer_json.hpp"
+#include "service/assets.hpp"
+
+namespace elbow::service {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kNoRetry = 0.0;
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+HttpResponse json_response(int status, const json& body) {
+  HttpResponse r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+std::vector<std::pair<std::string, std::string>> query_pairs(const HttpRequest& r) {
+  return {r.query.begin(), r.query.end()};
+}
+
+void tag_table(HttpResponse& r, const LoadedTable& t) {
+  r.headers.emplace_back("Elbow-Table", t.id);
+  r.headers.emplace_back("Elbow-Model-Sha256", t.setup->table.model_sha256);
+}
+
+// The optional datasets of MODEL.md §9 (and the no-contact companion), by their names in the
+// file; one list drives /v1/tables' "optional_fields" and /v1/surface's "field".
+struct OptionalField {
+  const char* name;
+  bool (*present)(const eq::MuscleTable& m);
+};
+const OptionalField kOptionalFields[] = {
+    {"contact_force_N", [](const eq::MuscleTable& m) { return m.contact_force_N.size() > 0; }},
+    {"contact_normal_integral_N", [](const eq::MuscleTable& m) { return m.contact_normal_integral_N.size() > 0; }},
+    {"hinge_moment_Nmm", [](const eq::MuscleTable& m) { return m.hinge_moment_Nmm.size() > 0; }},
+    {"residual_norm", [](const eq::MuscleTable& m) { return m.residual_norm.size() > 0; }},
+    {"newton_iterations", [](const eq::MuscleTable& m) { return m.newton_iterations.size() > 0; }},
+    {"reaction_N", [](const eq::MuscleTable& m) { return m.reaction_N.size() > 0; }},
+    {"fibre_stretch", [](const eq::MuscleTable& m) { return !m.fibre_stretch.empty(); }},
+    {"fibre_stretch_no_contact", [](const eq::MuscleTable& m) { return !m.fibre_stretch_no_contact.empty(); }},
+    {"force_no_contact_N", [](const eq::MuscleTable& m) { return m.force_no_contact_N.size() > 0; }},
+};
+
+json optional_fields(const eq::MuscleTable& m) {
+  json names = json::array();
+  for (const auto& f : kOptionalFields)
+    if (f.present(m)) names.push_back(f.name);
+  return names;
+}
+
+// The surfaces /v1/surface plots: each value matrix with the converged flags that qualify it.
+struct SurfaceField {
+  const char* name;
+  const eq::RowMatrixXd& (*values)(const eq::MuscleTable& m);
+  const eq::RowMatrixXu8& (*converged)(const eq::MuscleTable& m);
+};
+const SurfaceField kSurfaceFields[] = {
+    {"force_N", [](const eq::MuscleTable& m) -> const eq::RowMatrixXd& { return m.force_N; },
+     [](const eq::MuscleTable& m) -> const eq::RowMatrixXu8& { return m.converged; }},
+    {"contact_force_N", [](const eq::MuscleTable& m) -> const eq::RowMatrixXd& { return m.contact_force_N; },
+     [](const eq::MuscleTable& m) -> const eq::RowMatrixXu8& { return m.converged; }},
+    {"force_no_contact_N", [](const eq::MuscleTable& m) -> const eq::RowMatrixXd& { return m.force_no_contact_N; },
+     [](const eq::MuscleTable& m) -> const eq::RowMatrixXu8& { return m.converged_no_contact; }},
+};
+
+std::vector<eq::Answer> run_query(const app::SolveBackend& b, const SolveQuery& q, const eq::SolveOptions& o) {
+  switch (q.scenario) {
+    case eq::Scenario::forward: return {b.forward(q.forward, o)};
+    case eq::Scenario::inverse: return {b.inverse(q.inverse, o)};
+    case eq::Scenario::state: return {b.state(q.state, o)};
+    case eq::Scenario::series: return b.series(q.steps, o);
+  }
+  return {};
+}
+
+}  // namespace
+
+// One query's outcome: its answers (one, or a series' steps) and the status they earn.
+struct LookupService::Solved {
+  std::vector<eq::Answer> answers;
+  int status = 200;  // 200, 400, 422 or 503
+  std::string error;
+  double retry_after_s = kNoRetry;
+};
+
+namespace {
+
+// 422 when an answer did not converge, or is untrusted and the query did not allow that; the
+// first such answer names why.
+void classify(LookupService::Solved& s, bool allow_untrusted) {
+  for (const eq::Answer& a : s.answers) {
+    if (!a.converged) {
+      s.status = 422;
+      s.error = eq::scenario_name(a.scenario) + " (" + a.method + "): " + a.message;
+      return;
+    }
+    if (!a.trusted && !allow_untrusted) {
+      s.status = 422;
+      s.error = eq::scenario_name(a.scenario) + " answer relies on untrusted table data (outside the grid, a "
+                "non-converged node in the stencil, or a model hash mismatch) and no live FE model fell back there; "
+                "allow_untrusted answers anyway";
+      return;
+    }
+  }
+  s.status = 200;
+}
+
+// The JSON of one query's answers: an object, or a series' array; a failed answer carries
+// the error too.
+json answers_json(const SolveQuery& q, const LookupService::Solved& s) {
+  auto one = [&](const eq::Answer& a) {
+    json j = eq::answer_to_json(a);
+    if (s.status == 422 && (!a.converged || (!a.trusted && !q.options.allow_untrusted))) j["error"] = s.error;
+    return j;
+  };
+  if (q.scenario != eq::Scenario::series) return one(s.answers.front());
+  json steps = json::array();
+  for (const eq::Answer& a : s.answers) steps.push_back(one(a));
+  return steps;
+}
+
+}  // namespace
+
+const LookupService::Route LookupService::kRoutes[] = {
+    {"GET", "/healthz", &LookupService::healthz},
+    {"GET", "/v1/tables", &LookupService::tables},
+    {"GET", "/v1/forces", &LookupService::forces},
+    {"GET", "/v1/surface", &LookupService::surface},
+    {"POST", "/v1/forward", &LookupService::forward},
+    {"POST", "/v1/inverse", &LookupService::inverse},
+    {"POST", "/v1/state", &LookupService::state},
+    {"POST", "/v1/series", &LookupService::series},
+    {"POST", "/v1/reload", &LookupService::reload},
+};
+
+LookupService::LookupService(TableSet& tables, LivePool* pool) : tables_(tables), pool_(pool) {}
+
+HttpResponse LookupService::error(int status, const std::string& message, const std::string& field) {
+  json body = {{"error", message}};
+  if (!field.empty()) body["field"] = field;
+  return json_response(status, body);
+}
+
+HttpResponse LookupService::handle(const HttpRequest& request) const {
+  try {
+    bool path_known = false;
+    for (const Route& route : kRoutes) {
+      if (request.path != route.path) continue;
+      path_known = true;
+      if (request.method == route.method) return (this->*route.handler)(request);
+    }
+    for (const Asset& a : assets()) {
+      if (request.path != a.path) continue;
+      path_known = true;
+      if (request.method == "GET") return {200, std::string(a.content_type), std::string(a.body), {}};
+    }
+    if (path_known) return error(405, request.method + " is not allowed on " + request.path);
+    return error(404, "no such path: " + request.path);
+  } catch (const FieldError& e) {
+    return error(400, e.what(), e.field());
+  } catch (const InputError& e) {
+    return error(400, e.what());
+  } catch (const std::exception& e) {
+    return error(500, std::string("internal error: ") + e.what());
+  }
+}
+
+HttpResponse LookupService::healthz(const HttpRequest&) const { return json_response(200, {{"status", "ok"}}); }
+
+HttpResponse LookupService::tables(const HttpRequest&) const {
+  const TableSnapshot snap = tables_.snapshot();
+  json list = json::array();
+  for (const LoadedTable& t : *snap) {
+    const eq::ForceTable& ft = t.setup->table;
+    list.push_back({{"id", t.id},
+                    {"path", t.setup->table_path},
+                    {"schema_version", ft.schema_version},
+                    {"model_sha256", ft.model_sha256},
+                    {"created_utc", ft.created_utc},
+                    {"generator", ft.generator},
+                    {"grid",
+                     {{"theta_deg", {{"n", ft.theta_deg.size()}, {"min", ft.theta_deg.front()}, {"max", ft.theta_deg.back()}}},
+                      {"alpha_biceps", {{"n", ft.biceps.alpha.size()}, {"min", ft.biceps.alpha.front()}, {"max", ft.biceps.alpha.back()}}},
+                      {"alpha_triceps", {{"n", ft.triceps.alpha.size()}, {"min", ft.triceps.alpha.front()}, {"max", ft.triceps.alpha.back()}}}}},
+                    {"optional_fields", {{"biceps", optional_fields(ft.biceps)}, {"triceps", optional_fields(ft.triceps)}}},
+                    {"lever_arms_source", ft.lever_arms.source},
+                    {"model", t.setup->model_path},
+                    {"model_matches", t.setup->hash_matches()},
+                    {"live_fe", t.setup->model.has_value() && pool_ != nullptr}});
+  }
+  return json_response(200, {{"tables", list}});
+}
+
+HttpResponse LookupService::forces(const HttpRequest& r) const {
+  const QueryValues v = parse_query_string(kForces, query_pairs(r));
+  const TableSnapshot snap = tables_.snapshot();
+  const LoadedTable* t = find_table(*snap, v.table.value_or(""));
+  if (!t) return error(404, "table: no such table " + *v.table, "table");
+  const double F = v.force_N.value_or(0.0);
+  const eq::Engine::MomentState m = t->engine->moment(*v.theta_deg, *v.alpha_b, *v.alpha_t, F);
+  const eq::ForceSample& s = m.forces;
+  json body = {{"theta_deg", *v.theta_deg},
+               {"alpha_b", *v.alpha_b},
+               {"alpha_t", *v.alpha_t},
+               {"biceps_force_N", number_or_null(s.biceps.value)},
+               {"triceps_force_N", number_or_null(s.triceps.value)},
+               {"lever_arms_mm", {{"biceps", s.levers.biceps_mm}, {"triceps", s.levers.triceps_mm}, {"force", s.levers.force_mm}}},
+               {"trusted", s.trusted()},
+               {"error_estimate", {{"biceps_force_N", number_or_null(s.biceps.error_estimate)},
+                                   {"triceps_force_N", number_or_null(s.triceps.error_estimate)}}},
+               {"source", t->engine->source().name()}};
+  if (v.force_N) {  // the moment balance of MODEL.md §1 at this state, for plotting M(θ)
+    body["force_N"] = F;
+    body["moment_Nmm"] = number_or_null(m.moment_Nmm);
+    body["dM_dtheta_Nmm_per_deg"] = number_or_null(m.dM_dtheta_per_deg);
+    body["error_estimate_moment_Nmm"] = number_or_null(m.error_estimate_Nmm);
+  }
+  HttpResponse out = json_response(200, body);
+  tag_table(out, *t);
+  return out;
+}
+
+HttpResponse LookupService::surface(const HttpRequest& r) const {
+  const QueryValues v = parse_query_string(kSurface, query_pairs(r));
+  const TableSnapshot snap = tables_.snapshot();
+  const LoadedTable* t = find_table(*snap, v.table.value_or(""));
+  if (!t) return error(404, "table: no such table " + *v.table, "table");
+  const eq::Muscle muscle = [&] {
+    try {
+      return eq::parse_muscle(*v.muscle);
+    } catch (const InputError& e) {
+      throw FieldError("muscle", e.what());
+    }
+  }();
+  const std::string name = v.field.value_or("force_N");
+  const SurfaceField* field = nullptr;
+  for (const auto& f : kSurfaceFields)
+    if (name == f.name) field = &f;
+  if (!field) throw FieldError("field", "\"" + name + "\" is not one of force_N, contact_force_N, force_no_contact_N");
+  const eq::ForceTable& ft = t->setup->table;
+  const eq::MuscleTable& mt = muscle == eq::Muscle::biceps ? ft.biceps : ft.triceps;
+  const eq::RowMatrixXd& values = field->values(mt);
+  const eq::RowMatrixXu8& converged = field->converged(mt);
+  if (values.size() == 0) return error(404, "field: table " + t->id + " has no " + name + " for the " + *v.muscle, "field");
+  json rows = json::array(), flags = json::array();
+  for (Eigen::Index i = 0; i < values.rows(); ++i) {
+    json row = json::array(), flag = json::array();
+    for (Eigen::Index j = 0; j < values.cols(); ++j) {
+      row.push_back(number_or_null(values(i, j)));
+      flag.push_back(converged.size() ? int(converged(i, j)) : 1);
+    }
+    rows.push_back(std::move(row));
+    flags.push_back(std::move(flag));
+  }
+  HttpResponse out = json_response(200, {{"table", t->id},
+                                         {"muscle", *v.muscle},
+                                         {"field", name},
+                                         {"theta_deg", ft.theta_deg},
+                                         {"alpha", mt.alpha},
+                                         {"values", rows},
+                                         {"converged", flags}});
+  tag_table(out, *t);
+  return out;
+}
+
+HttpResponse LookupService::reload(const HttpRequest& r) const {
+  if (!r.body.empty() && r.body != "{}") throw FieldError("", "POST /v1/reload takes no body (or {})");
+  const ReloadReport rep = tables_.reload();
+  json refused = json::array();
+  for (const auto& [id, why] : rep.refused) refused.push_back({{"id", id}, {"error", why}});
+  json body = {{"reloaded", rep.reloaded}, {"refused", refused}};
+  if (!rep.refused.empty()) body["error"] = std::to_string(rep.refused.size()) + " table(s) refused; the old ones keep serving";
+  return json_response(rep.refused.empty() ? 200 : 422, body);
+}
+
+LookupService::Solved LookupService::solve_live(const LoadedTable& table, const SolveQuery& q, bool whole_live) const {
+  auto result = std::make_shared<Solved>();  // shared: a timed-out job still writes it
+  const auto setup = table.setup;
+  const LivePool::Outcome outcome = pool_->run([result, setup, q, whole_live](LiveWorker& worker) {
+    try {
+      result->answers = run_query(worker.backend(setup, whole_live), q, q.options);
+      classify(*result, q.options.allow_untrusted);
+    } catch (const InputError& e) {
+      result->status = 400;
+      result->error = e.what();
+    } catch (const NotConverged& e) {
+      result->status = 422;
+      result->error = e.what();
+    }
+  });
+  if (outcome == LivePool::Outcome::done) return *result;
+  Solved busy;
+  busy.status = 503;
+  busy.retry_after_s = std::max(1.0, std::ceil(pool_->time_limit().count() / 1000.0));
+  busy.error = outcome == LivePool::Outcome::queue_full
+                   ? "the live FE queue is full; retry later"
+                   : "live FE did not answer within " + std::to_string(pool_->time_limit().count()) +
+                         " ms (--live-timeout-s); retry later: the solve goes on and its states are kept";
+  return busy;
+}
+
+LookupService::Solved LookupService::solve_one(const LoadedTable& table, const SolveQuery& q) const {
+  const bool has_live = table.setup->model.has_value() && pool_ != nullptr;
+  if (q.live) {
+    if (!has_live) throw FieldError("live", "needs a live FE model: start elbow serve with --model FILE.toml and --live-workers >= 1");
+    return solve_live(table, q, true);
+  }
+  // The table's answer, untrusted ones included: it is the answer, or the partial one of a 422.
+  Solved s;
+  eq::SolveOptions o = q.options;
+  o.allow_untrusted = true;
+  s.answers = run_query(*table.table_only, q, o);
+  classify(s, q.options.allow_untrusted);
+  const bool untrusted_only = s.status == 422 && std::all_of(s.answers.begin(), s.answers.end(),
+                                                             [](const eq::Answer& a) { return a.converged; });
+  if (!untrusted_only || !has_live || q.no_live_fallback) return s;
+  Solved live = solve_live(table, q, false);
+  if (live.status == 422 && live.answers.empty()) live.answers = std::move(s.answers);  // the live solve threw
+  return live;
+}
+
+HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) const {
+  bool was_array = false;
+  const std::vector<SolveQuery> queries = parse_solve_body(scenario, r.body, &was_array);
+  const TableSnapshot snap = tables_.snapshot();  // every query of the body on the same tables
+  std::vector<const LoadedTable*> on(queries.size());
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    on[i] = find_table(*snap, queries[i].table);
+    if (!on[i]) {
+      const std::string field = was_array ? "[" + std::to_string(i) + "].table" : "table";
+      return error(404, field + ": no such table " + queries[i].table, field);
+    }
+  }
+  std::string body = was_array ? "[" : "";
+  int status = 200, failed = 0;
+  std::string first_error;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    // A failure of one query of an array names it: "[i].field: ..." or "[i]: ...".
+    const std::string at = was_array ? "[" + std::to_string(i) + "]" : "";
+    Solved s;
+    try {
+      s = solve_one(*on[i], queries[i]);
+    } catch (const FieldError& e) {
+      const std::string field = at.empty() ? e.field() : at + "." + e.field();
+      return error(400, at.empty() ? std::string(e.what()) : at + "." + e.what(), field);
+    } catch (const InputError& e) {
+      s.status = 400;
+      s.error = e.what();
+    }
+    if (s.status == 400) return error(400, at.empty() ? s.error : at + ": " + s.error);
+    if (s.status == 503) {
+      HttpResponse busy = error(503, s.error);
+      char ra[16];
+      std::snprintf(ra, sizeof ra, "%.0f", s.retry_after_s);
+      busy.headers.emplace_back("Retry-After", ra);
+      return busy;
+    }
+    if (s.status == 422 && failed++ == 0) first_error = s.error;
+    status = std::max(status, s.status);
+    if (i) body += ',';
+    body += answers_json(queries[i], s).dump();
+  }
+  if (was_array) body += ']';
+  HttpResponse out;
+  out.status = status;
+  if (status == 422) {
+    const std::string msg = was_array ? std::to_string(failed) + " of " + std::to_string(queries.size()) +
+                                            " queries did not converge or were untrusted; first: " + first_error
+                                      : first_error;
+    out.body = "{\"error\":" + json(msg).dump() + ",\"answer\":" + body + "}";
+  } else {
+    out.body = std::move(body);
+  }
+  tag_table(out, *on.front());
+  return out;
+}
+
+}  // namespace elbow::service

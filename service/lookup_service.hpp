@@ -1,0 +1,55 @@
+#pragma once
+// The lookup service's endpoints (docs/service.md, service/openapi.json): every request of
+// the HTTP transport goes to handle(), which routes it through one table of routes. Solves
+// run on the table alone; an answer the table cannot give with trust goes to the live FE
+// pool when there is a model, and the JSON of every answer is eq::answer_to_json's, the
+// `elbow solve --json` one.
+#include <memory>
+#include <string>
+
+#include "service/http.hpp"
+#include "service/live_pool.hpp"
+#include "service/query_fields.hpp"
+#include "service/table_set.hpp"
+
+namespace elbow::service {
+
+class LookupService {
+ public:
+  // pool may be null: no live FE (no model, or --live-workers 0).
+  LookupService(TableSet& tables, LivePool* pool);
+
+  // Never throws: every failure is an HTTP status with {"error": ...}.
+  HttpResponse handle(const HttpRequest& request) const;
+
+  // The JSON error body {"error": message} (and "field" when one is named).
+  static HttpResponse error(int status, const std::string& message, const std::string& field = "");
+
+  struct Solved;  // one query's answers and status (lookup_service.cpp)
+
+ private:
+  HttpResponse healthz(const HttpRequest& r) const;
+  HttpResponse tables(const HttpRequest& r) const;
+  HttpResponse forces(const HttpRequest& r) const;
+  HttpResponse surface(const HttpRequest& r) const;
+  HttpResponse reload(const HttpRequest& r) const;
+  HttpResponse solve(eq::Scenario scenario, const HttpRequest& r) const;
+  HttpResponse forward(const HttpRequest& r) const { return solve(eq::Scenario::forward, r); }
+  HttpResponse inverse(const HttpRequest& r) const { return solve(eq::Scenario::inverse, r); }
+  HttpResponse state(const HttpRequest& r) const { return solve(eq::Scenario::state, r); }
+  HttpResponse series(const HttpRequest& r) const { return solve(eq::Scenario::series, r); }
+  Solved solve_one(const LoadedTable& table, const SolveQuery& q) const;
+  Solved solve_live(const LoadedTable& table, const SolveQuery& q, bool whole_live) const;
+
+  struct Route {
+    const char* method;
+    const char* path;
+    HttpResponse (LookupService::*handler)(const HttpRequest&) const;
+  };
+  static const Route kRoutes[];
+
+  TableSet& tables_;
+  LivePool* pool_;
+};
+
+}  // namespace elbow::service
