@@ -115,6 +115,9 @@ HttpClient::HttpClient(const std::string& host, int port, double timeout_s) : im
   const auto sec = static_cast<time_t>(timeout_s);
   const auto usec = static_cast<time_t>((timeout_s - std::floor(timeout_s)) * 1e6);
   impl_->client.set_keep_alive(true);
+  // Headers and body go out in separate writes: with Nagle's algorithm each request would
+  // wait for the server's delayed ACK (40 ms on Linux).
+  impl_->client.set_tcp_nodelay(true);
   impl_->client.set_read_timeout(sec, usec);
   impl_->client.set_write_timeout(sec, usec);
   impl_->client.set_connection_timeout(sec, usec);

@@ -25,4 +25,25 @@ if(ELBOW_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE elbow_fe elbow_equilibrium benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
+  target_link_libraries(bench_service PRIVATE elbow_service)
 endif()
+
+# The lookup service: the tests start the real `elbow serve` on a free loopback port and talk to
+# it through the service's own HTTP client (service/http.hpp).
+file(GLOB service_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp)
+add_executable(service_tests ${service_sources})
+target_link_libraries(service_tests PRIVATE elbow_service GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(service_tests PRIVATE
+  ELBOW_BIN="$<TARGET_FILE:elbow>"
+  ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(service_tests elbow)
+gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240)
+
+# The page in a real browser: Debian's chromium driven by playwright-core (tests/browser/,
+# installed by scripts/setup.sh). Without node the test still exists, and fails.
+find_program(NODE_EXECUTABLE node)
+add_test(NAME service_page_browser
+         COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs $<TARGET_FILE:elbow>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/paper_force_tables.csv ${CMAKE_BINARY_DIR}/service_page.png)
+set_tests_properties(service_page_browser PROPERTIES TIMEOUT 120)

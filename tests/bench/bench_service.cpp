@@ -1,0 +1,122 @@
+// The lookup service over loopback, server and clients in this process (the same code as
+// `elbow serve`): keep-alive POST /v1/forward throughput with 2 client threads, a batch body
+// of 10⁵ forward queries per query end to end, and the resident memory over 10⁶ requests.
+// On the paper's own tables (tests/data/paper_force_tables.csv). Run: build/tests/bench_service
+#include <benchmark/benchmark.h>
+
+#include <unistd.h>
+
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "equilibrium/paper_import.hpp"
+#include "equilibrium/table_file.hpp"
+#include "service/http.hpp"
+#include "service/lookup_service.hpp"
+#include "service/table_set.hpp"
+
+namespace {
+
+using namespace elbow::service;
+
+const std::string kForward = R"({"alpha_b":0.8858,"alpha_t":0.29,"force_N":44})";
+
+long rss_kB() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+// One server for the whole program, on a free port.
+struct Service {
+  Service() {
+    table_path = "/tmp/elbow_bench_service_" + std::to_string(::getpid()) + ".h5";
+    elbow::eq::write_table(table_path, elbow::eq::import_paper_csv(std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv"));
+    tables = std::make_unique<TableSet>(std::vector<std::string>{table_path}, "");
+    lookup = std::make_unique<LookupService>(*tables, nullptr);
+    HttpServerOptions o;
+    o.port = 0;
+    o.threads = 4;
+    o.max_body_bytes = 1u << 30;
+    server = std::make_unique<HttpServer>(o, [this](const HttpRequest& r) { return lookup->handle(r); }, "{}");
+    port = server->bind();
+    thread = std::thread([this] { server->run(); });
+  }
+  ~Service() {
+    server->stop();
+    thread.join();
+    std::remove(table_path.c_str());
+  }
+  std::string table_path;
+  std::unique_ptr<TableSet> tables;
+  std::unique_ptr<LookupService> lookup;
+  std::unique_ptr<HttpServer> server;
+  std::thread thread;
+  int port = 0;
+};
+
+Service& service() {
+  static Service s;
+  return s;
+}
+
+void BM_ForwardKeepAlive(benchmark::State& state) {
+  HttpClient client("127.0.0.1", service().port);
+  for (auto _ : state) {
+    const HttpResponse r = client.post("/v1/forward", kForward);
+    if (r.status != 200) state.SkipWithError("not 200");
+    benchmark::DoNotOptimize(r.body.data());
+  }
+  state.SetItemsProcessed(state.iterations());  // items/s summed over threads = requests/s
+}
+BENCHMARK(BM_ForwardKeepAlive)->Threads(2)->UseRealTime()->MinTime(3.0);
+
+void BM_ForwardBatch100k(benchmark::State& state) {
+  const int n = 100000;
+  std::string body = "[";
+  for (int i = 0; i < n; ++i) body += (i ? "," : "") + kForward;
+  body += "]";
+  HttpClient client("127.0.0.1", service().port, 120.0);
+  for (auto _ : state) {
+    const HttpResponse r = client.post("/v1/forward", body);
+    if (r.status != 200) state.SkipWithError("not 200");
+    benchmark::DoNotOptimize(r.body.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["us_per_query"] =
+      benchmark::Counter(double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+                         benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_ForwardBatch100k)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// 10⁶ requests from 2 clients; the counter is the RSS growth after the first 10⁵ (kB).
+void BM_MemoryOverAMillionRequests(benchmark::State& state) {
+  for (auto _ : state) {
+    long after_warmup_kB = 0;
+    auto run = [&](int count) {
+      HttpClient client("127.0.0.1", service().port);
+      for (int i = 0; i < count; ++i)
+        if (client.post("/v1/forward", kForward).status != 200) state.SkipWithError("not 200");
+    };
+    {
+      std::thread a(run, 50000), b(run, 50000);
+      a.join();
+      b.join();
+    }
+    after_warmup_kB = rss_kB();
+    std::thread a(run, 450000), b(run, 450000);
+    a.join();
+    b.join();
+    state.counters["rss_growth_kB"] = double(rss_kB() - after_warmup_kB);
+    state.counters["rss_kB"] = double(rss_kB());
+  }
+  state.SetItemsProcessed(state.iterations() * 1000000);
+}
+BENCHMARK(BM_MemoryOverAMillionRequests)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
