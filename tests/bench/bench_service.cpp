@@ -92,6 +92,28 @@ void BM_ForwardBatch100k(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardBatch100k)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
+// The same batch handed to the service directly: the server's own time (parse, solve, JSON),
+// without the transport.
+void BM_ForwardBatch100kServerOnly(benchmark::State& state) {
+  const int n = 100000;
+  HttpRequest request;
+  request.method = "POST";
+  request.path = "/v1/forward";
+  request.body = "[";
+  for (int i = 0; i < n; ++i) request.body += (i ? "," : "") + kForward;
+  request.body += "]";
+  for (auto _ : state) {
+    const HttpResponse r = service().lookup->handle(request);
+    if (r.status != 200) state.SkipWithError("not 200");
+    benchmark::DoNotOptimize(r.body.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["us_per_query"] =
+      benchmark::Counter(double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+                         benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_ForwardBatch100kServerOnly)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
 // 10⁶ requests from 2 clients; the counter is the RSS growth after the first 10⁵ (kB).
 void BM_MemoryOverAMillionRequests(benchmark::State& state) {
   for (auto _ : state) {
