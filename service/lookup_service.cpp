@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -125,6 +124,7 @@ json answers_json(const SolveQuery& q, const LookupService::Solved& s) {
     if (s.status == 422 && (!a.converged || (!a.trusted && !q.options.allow_untrusted))) j["error"] = s.error;
     return j;
   };
+  if (s.answers.empty()) return nullptr;  // the solve threw: no partial answer to show
   if (q.scenario != eq::Scenario::series) return one(s.answers.front());
   json steps = json::array();
   for (const eq::Answer& a : s.answers) steps.push_back(one(a));
@@ -321,7 +321,13 @@ LookupService::Solved LookupService::solve_one(const LoadedTable& table, const S
   Solved s;
   eq::SolveOptions o = q.options;
   o.allow_untrusted = true;
-  s.answers = run_query(*table.table_only, q, o);
+  try {
+    s.answers = run_query(*table.table_only, q, o);
+  } catch (const NotConverged& e) {  // the engine's own refusals (a NaN in the stencil, ...)
+    s.status = 422;
+    s.error = e.what();
+    return s;
+  }
   classify(s, q.options.allow_untrusted);
   const bool untrusted_only = s.status == 422 && std::all_of(s.answers.begin(), s.answers.end(),
                                                              [](const eq::Answer& a) { return a.converged; });
