@@ -54,6 +54,12 @@ HttpServer::HttpServer(const HttpServerOptions& options, HttpHandler handler, st
   s.set_keep_alive_max_count(1u << 30);
   s.set_keep_alive_timeout(options.keep_alive_timeout_s);
   s.set_tcp_nodelay(true);
+  // httplib's default sets SO_REUSEPORT, with which a second server binds the same port and
+  // takes half its connections. SO_REUSEADDR alone allows a restart but not that.
+  s.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   // Every method and path goes to the one handler, which routes and answers 404/405 itself.
   const httplib::Server::Handler route = [this](const httplib::Request& in, httplib::Response& out) {
     fill(out, impl_->handler(to_request(in)));

@@ -3,9 +3,11 @@
 // live FE pool (coarse model, the paper's table: every force there is live).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -89,6 +91,21 @@ TEST(ServiceLifecycle, ReloadUnderLoadSwitchesTablesWithoutAFailedRequest) {
   // The new table's answer is the scaled table's, not the old one's.
   const json tables = body_of(control.get("/v1/tables"))["tables"];
   EXPECT_EQ(tables[0]["model_sha256"], sha_b);
+}
+
+TEST(ServiceLifecycle, APortInUseIsBadInput) {
+  const std::string path = paper_table("port.h5");
+  ServerProcess first({"--table", path});
+  const std::string err = scratch("port.err");
+  const std::string cmd = std::string("'") + ELBOW_BIN + "' serve --table " + path + " --port " +
+                          std::to_string(first.port()) + " >/dev/null 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2);
+  const std::string text = slurp(err);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_NE(text.find("cannot listen on 127.0.0.1:" + std::to_string(first.port())), std::string::npos) << text;
+  HttpClient c("127.0.0.1", first.port());
+  EXPECT_EQ(c.get("/healthz").status, 200);
 }
 
 TEST(ServiceLifecycle, SighupReloads) {
