@@ -17,7 +17,7 @@ function startServer(table) {
   return new Promise((resolve, reject) => {
     const server = spawn(elbow, ['serve', '--port', '0', '--table', table], {stdio: ['ignore', 'pipe', 'inherit']});
     let out = '';
-    const timer = setTimeout(() => reject(new Error('no ready line from elbow serve')), 30000);
+    const timer = setTimeout(() => { server.kill('SIGKILL'); reject(new Error('no ready line from elbow serve')); }, 30000);
     server.stdout.on('data', (d) => {
       out += d;
       const m = out.match(/listening on (http:\/\/127\.0\.0\.1:\d+\/)/);
@@ -37,14 +37,15 @@ async function apiTheta(url, q) {
 const table = join(scratch, 'paper.h5');
 execFileSync(elbow, ['import-table', '--csv', paperCsv, '--out', table]);
 const {server, url} = await startServer(table);
-// A fresh profile (--user-data-dir), which playwright takes as the persistent context's directory.
-const browser = await chromium.launchPersistentContext(join(scratch, 'profile'), {
-  executablePath: '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  viewport: {width: 1350, height: 1000},
-});
+let browser = null;
 try {
+  // A fresh profile (--user-data-dir), which playwright takes as the persistent context's directory.
+  browser = await chromium.launchPersistentContext(join(scratch, 'profile'), {
+    executablePath: '/usr/bin/chromium',
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+    viewport: {width: 1350, height: 1000},
+  });
   const page = await browser.newPage();
   page.on('console', (m) => { if (m.type() === 'error') failures.push('console error: ' + m.text()); });
   page.on('pageerror', (e) => failures.push('page error: ' + e.message));
@@ -70,8 +71,8 @@ try {
 } catch (e) {
   failures.push(String(e));
 } finally {
-  await browser.close();
-  server.kill('SIGTERM');
+  if (browser) await browser.close();
+  server.kill('SIGTERM');  // whatever failed: no server is left behind
   rmSync(scratch, {recursive: true, force: true});
 }
 if (failures.length) {
