@@ -14,5 +14,6 @@ void register_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
 void register_tabulate_command(CLI::App& app);     // cmd_tabulate.cpp
 void register_compare_command(CLI::App& app);      // cmd_compare.cpp
 void register_export_commands(CLI::App& app);      // cmd_export.cpp: export-table, export-fields
+void register_serve_command(CLI::App& app);        // cmd_serve.cpp: the lookup service
 
 }  // namespace elbow::app

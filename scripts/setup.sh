@@ -6,7 +6,10 @@
 # The Python module (python/) builds against Debian's python3 with pybind11; it, its tests and
 # scripts/figures.py use NumPy, pytest, Matplotlib and h5py from Debian's archive too (always
 # run with /usr/bin/python3).
+# The lookup service's page is tested in Debian's chromium, driven by playwright-core from the
+# npm registry (tests/browser/package-lock.json); node and npm come from Debian unless present.
 set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
 packages=(
   build-essential cmake pkg-config
   libopenblas0-pthread libeigen3-dev libsuitesparse-dev libnlopt-dev libhdf5-dev
@@ -14,7 +17,9 @@ packages=(
   libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-pil python3-h5py
+  libcpp-httplib-dev chromium
 )
+command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,4 +28,10 @@ if ((${#missing[@]})); then
   sudo_cmd=""; [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# playwright-core for the browser test, exactly as locked; again only when the lock is newer.
+browser="$root/tests/browser"
+if [ ! -f "$browser/node_modules/.package-lock.json" ] || [ "$browser/package-lock.json" -nt "$browser/node_modules/.package-lock.json" ]; then
+  npm ci --prefix "$browser" --no-audit --no-fund --loglevel=error
 fi
