@@ -16,11 +16,10 @@ inline std::string with_cells(const std::string& text, const std::string& cells,
 // The CI-sized mesh of the file-based fixtures: 3 × 1 across (odd: the fat between the heads
 // gets a central column), 8 along: one element per tendon and transition segment, two for the
 // proximal stretch that holds the fat between the heads, two for the belly.
-// A body this coarse can have neighbouring equilibria near 60° (0.07–0.08 N of biceps force
-// apart), and then a secant path and a cold solve find roots 0.009° apart, which the live-solve
-// tests (test_cli_live.cpp) take for an error: with one element per segment (6 along, session
-// 10) and with three in the belly and one before it on the session-12 biceps. The shipped
-// 3 × 3 × 16 mesh and this one give the same root both ways (docs/calibration.md, session 12).
+// A body this coarse can have neighbouring equilibria (forces 0.07–0.08 N apart), and then a
+// secant path and a cold solve find roots 0.009° apart, which the live-solve tests
+// (test_cli_live.cpp) take for an error; with two elements before the belly and two in it the
+// shipped model's muscles have one.
 inline std::string coarse_model_text(const std::string& text) { return with_cells(text, "3, 1, 8", "1, 1, 2, 2, 1, 1"); }
 
 }  // namespace elbow::testing

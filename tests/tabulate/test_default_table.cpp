@@ -1,6 +1,6 @@
-// The shipped default table (data/elbow_table.h5, issue 5 "Shipped default"): it was made by
-// `elbow tabulate` from the shipped model, every node converged, and a few of its nodes solved
-// again live on the default mesh give the stored values.
+// The shipped default table (data/elbow_table.h5): it was made by `elbow tabulate` from the
+// shipped model, every node converged, and a few of its nodes solved again live on the default
+// mesh give the stored values.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,21 +41,18 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
     EXPECT_EQ(m->hinge_moment_Nmm.size(), 141 * 11);
     EXPECT_EQ(m->reaction_N.rows(), 141 * 11);
     EXPECT_TRUE(m->fibre_stretch.empty());  // kept small: no fields
-    // Every node was also solved without contact (paper Fig. 10), and every one converged:
-    // the run that proves the grid converges without contact (issue 3).
+    // Every node was also solved without contact (paper Fig. 10), and every one converged.
     ASSERT_EQ(m->converged_no_contact.size(), 141 * 11);
     EXPECT_EQ(m->converged_no_contact.cast<int>().sum(), 141 * 11);
   }
-  // With contact every node converges too since session 5 (13 slack passive biceps nodes,
-  // α = 0 at 92–113°, did not before): the tabulator retries a node whose α descent fails
-  // from its outer neighbour (docs/tabulate.md). Every node converged in both tables agrees
-  // with session 4's to 2.1e-7 N. A failure anywhere is a regression.
+  // With contact every node converges too (the tabulator's retries, docs/tabulate.md): a failure
+  // anywhere is a regression.
   EXPECT_EQ(t.biceps.converged.cast<int>().sum(), 141 * 11);
   EXPECT_EQ(t.triceps.converged.cast<int>().sum(), 141 * 11);
   EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
 }
 
-// Three nodes from different segments and α, each solved cold from the reference state by
+// Three nodes from different segments and α, each solved cold from the stress-free state by
 // MuscleModel's own continuation (another path than the tabulator's chains): the same
 // equilibrium to solver precision.
 TEST(DefaultTable, NodesSolvedLiveMatchTheStoredForces) {
