@@ -3,16 +3,25 @@
 
 #include <hdf5.h>
 #include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
+#include <functional>
 #include <string_view>
 #include <utility>
 
+#include "equilibrium/output_file.hpp"
 #include "fe_core/errors.hpp"
 
 namespace elbow::eq {
@@ -44,70 +53,151 @@ void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
   throw InputError(label + ": " + problem);
 }
 
+// The optional float64 [n_theta, n_alpha] fields of MODEL.md §9: the one list the reader, the
+// writer and the validator walk.
+struct RealField {
+  const char* name;
+  RowMatrixXd MuscleTable::*member;
+};
+constexpr RealField kOptionalRealFields[] = {
+    {"contact_force_N", &MuscleTable::contact_force_N},
+    {"contact_normal_integral_N", &MuscleTable::contact_normal_integral_N},
+    {"hinge_moment_Nmm", &MuscleTable::hinge_moment_Nmm},
+    {"residual_norm", &MuscleTable::residual_norm},
+    {"force_no_contact_N", &MuscleTable::force_no_contact_N},
+};
+
+struct FibreField {
+  const char* name;
+  std::vector<float> MuscleTable::*member;
+};
+constexpr FibreField kFibreFields[] = {{"fibre_stretch", &MuscleTable::fibre_stretch},
+                                       {"fibre_stretch_no_contact", &MuscleTable::fibre_stretch_no_contact}};
+
+// The string attributes, in the order they are checked; index 0 is the schema.
+struct StringAttr {
+  const char* object;
+  const char* name;
+};
+constexpr StringAttr kStringAttrs[] = {{"/", "schema"},     {"/", "model_sha256"},     {"/", "created_utc"},
+                                       {"/", "generator"},  {"/", "model_config"},     {"/lever_arms", "source"}};
+constexpr std::size_t kNumStringAttrs = std::size(kStringAttrs);
+
+std::string where_of(const StringAttr& a) { return std::string(a.object == std::string_view("/") ? "/" : a.object); }
+
 // ---------------------------------------------------------------- validation
 
-void check_axis(const std::vector<double>& axis, const std::string& label, const std::string& name) {
+void check_axis(const std::vector<double>& axis, const std::string& label, const std::string& name, double lo,
+                double hi) {
   if (axis.size() < 2) fail(label, name + " needs at least 2 entries, has " + std::to_string(axis.size()));
+  if (axis.size() > kMaxAxisLength)
+    fail(label, name + " has " + std::to_string(axis.size()) + " entries, more than the cap of " +
+                    std::to_string(kMaxAxisLength));
   for (std::size_t i = 0; i < axis.size(); ++i) {
     if (!std::isfinite(axis[i])) fail(label, name + "[" + std::to_string(i) + "] is not finite");
+    if (axis[i] < lo || axis[i] > hi)
+      fail(label, name + "[" + std::to_string(i) + "] = " + std::to_string(axis[i]) + " is outside [" +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "]");
     if (i > 0 && !(axis[i] > axis[i - 1]))
       fail(label, name + " is not strictly increasing at index " + std::to_string(i));
   }
 }
 
-void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& muscle) {
-  check_axis(m.alpha, label, "/" + muscle + "/alpha");
-  const auto n_alpha = m.alpha.size();
-  auto shape = [](Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); };
-  const std::string want = shape(static_cast<Eigen::Index>(n_theta), static_cast<Eigen::Index>(n_alpha));
-  if (static_cast<std::size_t>(m.force_N.rows()) != n_theta || static_cast<std::size_t>(m.force_N.cols()) != n_alpha)
-    fail(label, "/" + muscle + "/force_N has shape " + shape(m.force_N.rows(), m.force_N.cols()) + ", expected " + want);
-  if (static_cast<std::size_t>(m.converged.rows()) != n_theta || static_cast<std::size_t>(m.converged.cols()) != n_alpha)
-    fail(label, "/" + muscle + "/converged has shape " + shape(m.converged.rows(), m.converged.cols()) + ", expected " +
-                    want);
-  for (Eigen::Index i = 0; i < m.force_N.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.force_N.cols(); ++j) {
-      // A non-converged node may hold anything; a converged one must be a real force.
-      if (m.converged(i, j) != 0 && !std::isfinite(m.force_N(i, j)))
-        fail(label, "/" + muscle + "/force_N[" + std::to_string(i) + "," + std::to_string(j) +
-                        "] is NaN or infinite at a converged node");
-      if (m.converged(i, j) > 1)
-        fail(label, "/" + muscle + "/converged[" + std::to_string(i) + "," + std::to_string(j) + "] is not 0 or 1");
-    }
-  auto optional = [&](Eigen::Index rows, Eigen::Index cols, const char* name) {
-    if (rows * cols == 0) return;  // absent
-    if (static_cast<std::size_t>(rows) != n_theta || static_cast<std::size_t>(cols) != n_alpha)
-      fail(label, "/" + muscle + "/" + name + " has shape " + shape(rows, cols) + ", expected " + want);
-  };
-  optional(m.contact_force_N.rows(), m.contact_force_N.cols(), "contact_force_N");
-  optional(m.contact_normal_integral_N.rows(), m.contact_normal_integral_N.cols(), "contact_normal_integral_N");
-  optional(m.hinge_moment_Nmm.rows(), m.hinge_moment_Nmm.cols(), "hinge_moment_Nmm");
-  optional(m.residual_norm.rows(), m.residual_norm.cols(), "residual_norm");
-  optional(m.newton_iterations.rows(), m.newton_iterations.cols(), "newton_iterations");
-  optional(m.force_no_contact_N.rows(), m.force_no_contact_N.cols(), "force_no_contact_N");
-  optional(m.converged_no_contact.rows(), m.converged_no_contact.cols(), "converged_no_contact");
-  if ((m.force_no_contact_N.size() > 0) != (m.converged_no_contact.size() > 0))
-    fail(label, "/" + muscle + "/force_no_contact_N and converged_no_contact must come together");
-  for (Eigen::Index i = 0; i < m.converged_no_contact.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.converged_no_contact.cols(); ++j) {
-      if (m.converged_no_contact(i, j) > 1)
-        fail(label, "/" + muscle + "/converged_no_contact[" + std::to_string(i) + "," + std::to_string(j) +
-                        "] is not 0 or 1");
-      if (m.converged_no_contact(i, j) == 1 && !std::isfinite(m.force_no_contact_N(i, j)))
-        fail(label, "/" + muscle + "/force_no_contact_N[" + std::to_string(i) + "," + std::to_string(j) +
-                        "] is NaN or infinite at a converged node");
-    }
-  if (m.reaction_N.size() > 0 &&
-      (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
-    fail(label, "/" + muscle + "/reaction_N does not have shape " + want + "x3");
-  const std::size_t n_field = n_theta * n_alpha * static_cast<std::size_t>(std::max(m.n_elements, 0)) * 27;
-  for (const auto* f : {&m.fibre_stretch, &m.fibre_stretch_no_contact})
-    if (!f->empty() && (m.n_elements <= 0 || f->size() != n_field))
-      fail(label, "/" + muscle + "/fibre_stretch does not have shape " + want + "x" + std::to_string(m.n_elements) +
-                      "x27");
+std::string shape_text(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
+
+void check_shape(Eigen::Index rows, Eigen::Index cols, std::size_t n_theta, std::size_t n_alpha,
+                 const std::string& label, const std::string& path) {
+  if (static_cast<std::size_t>(rows) != n_theta || static_cast<std::size_t>(cols) != n_alpha)
+    fail(label, path + " has shape " + shape_text(rows, cols) + ", expected " +
+                    shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)));
 }
 
-// ---------------------------------------------------------------- reading helpers
+// At a converged node a force is a real magnitude (finite, >= 0); elsewhere it may hold anything.
+void check_forces(const RowMatrixXd& force, const RowMatrixXu8& converged, const std::string& label,
+                  const std::string& path, const std::string& converged_path) {
+  for (Eigen::Index i = 0; i < converged.rows(); ++i)
+    for (Eigen::Index j = 0; j < converged.cols(); ++j) {
+      const std::string at = "[" + std::to_string(i) + "," + std::to_string(j) + "]";
+      if (converged(i, j) > 1) fail(label, converged_path + at + " is not 0 or 1");
+      if (converged(i, j) == 0) continue;
+      if (!std::isfinite(force(i, j))) fail(label, path + at + " is NaN or infinite at a converged node");
+      if (force(i, j) < 0.0)
+        fail(label, path + at + " = " + std::to_string(force(i, j)) + " N is negative at a converged node");
+    }
+}
+
+void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& muscle) {
+  const std::string g = "/" + muscle + "/";
+  check_axis(m.alpha, label, g + "alpha", 0.0, 1.0);
+  const auto n_alpha = m.alpha.size();
+  check_shape(m.force_N.rows(), m.force_N.cols(), n_theta, n_alpha, label, g + "force_N");
+  check_shape(m.converged.rows(), m.converged.cols(), n_theta, n_alpha, label, g + "converged");
+  check_forces(m.force_N, m.converged, label, g + "force_N", g + "converged");
+  for (const RealField& f : kOptionalRealFields) {
+    const RowMatrixXd& v = m.*f.member;
+    if (v.size() > 0) check_shape(v.rows(), v.cols(), n_theta, n_alpha, label, g + f.name);
+  }
+  if (m.newton_iterations.size() > 0)
+    check_shape(m.newton_iterations.rows(), m.newton_iterations.cols(), n_theta, n_alpha, label,
+                g + "newton_iterations");
+  if ((m.force_no_contact_N.size() > 0) != (m.converged_no_contact.size() > 0))
+    fail(label, g + "force_no_contact_N and converged_no_contact must come together");
+  if (m.converged_no_contact.size() > 0) {
+    check_shape(m.converged_no_contact.rows(), m.converged_no_contact.cols(), n_theta, n_alpha, label,
+                g + "converged_no_contact");
+    check_forces(m.force_no_contact_N, m.converged_no_contact, label, g + "force_no_contact_N",
+                 g + "converged_no_contact");
+  }
+  if (m.reaction_N.size() > 0 &&
+      (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
+    fail(label, g + "reaction_N does not have shape " + shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)) +
+                    "x3");
+  const std::size_t n_field = n_theta * n_alpha * static_cast<std::size_t>(std::max(m.n_elements, 0)) * 27;
+  for (const FibreField& f : kFibreFields) {
+    const auto& v = m.*f.member;
+    if (!v.empty() && (m.n_elements <= 0 || m.n_elements > kMaxMuscleElements || v.size() != n_field))
+      fail(label, g + f.name + " does not have shape " + shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)) +
+                      "x" + std::to_string(m.n_elements) + "x27 with at most " +
+                      std::to_string(kMaxMuscleElements) + " elements");
+  }
+}
+
+void check_lever_arms(const LeverArmTable& la, const std::vector<double>& theta_deg, const std::string& label) {
+  check_axis(la.theta_deg, label, "/lever_arms/theta_deg", 0.0, kMaxTableTheta_deg);
+  if (la.biceps_mm.size() != la.theta_deg.size() || la.triceps_mm.size() != la.theta_deg.size())
+    fail(label, "/lever_arms datasets differ in length from /lever_arms/theta_deg");
+  for (const auto& [name, arm] : {std::pair{"/lever_arms/biceps_mm", &la.biceps_mm},
+                                  std::pair{"/lever_arms/triceps_mm", &la.triceps_mm}})
+    for (std::size_t i = 0; i < arm->size(); ++i)
+      if (!std::isfinite((*arm)[i]) || std::abs((*arm)[i]) > kMaxLeverArm_mm)
+        fail(label, std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string((*arm)[i]) +
+                        " mm is not a finite lever arm within +-" + std::to_string(int(kMaxLeverArm_mm)) + " mm");
+  if (!std::isfinite(la.forearm_length_mm) || la.forearm_length_mm < kMinForearmLength_mm ||
+      la.forearm_length_mm > kMaxForearmLength_mm)
+    fail(label, "/lever_arms@forearm_length_mm = " + std::to_string(la.forearm_length_mm) + " is outside [" +
+                    std::to_string(int(kMinForearmLength_mm)) + ", " + std::to_string(int(kMaxForearmLength_mm)) +
+                    "] mm");
+  if (la.source != "paper-polynomial" && la.source != "model-geometry")
+    fail(label, "/lever_arms@source is \"" + la.source + "\", expected \"paper-polynomial\" or \"model-geometry\"");
+  // Sampled lever arms are interpolated, not extrapolated: they must span the force grid.
+  if (la.source == "model-geometry" &&
+      (la.theta_deg.front() > theta_deg.front() || la.theta_deg.back() < theta_deg.back()))
+    fail(label,
+         "/lever_arms/theta_deg does not cover /grid/theta_deg (model-geometry lever arms would be extrapolated)");
+}
+
+void check_version(double version, const std::string& label) {
+  if (!std::isfinite(version) || version != std::floor(version))
+    fail(label, "/@schema_version is not an integer");
+  if (version > kTableSchemaVersion)
+    fail(label, "schema_version " + std::to_string(static_cast<long long>(std::min(version, 1e18))) +
+                    " is newer than supported version " + std::to_string(kTableSchemaVersion));
+  if (version < kOldestTableSchemaVersion)
+    fail(label, "schema_version " + std::to_string(static_cast<long long>(std::max(version, -1e18))) +
+                    " is invalid");
+}
+
+// ---------------------------------------------------------------- reading: datasets
 
 bool path_exists(hid_t file, const std::string& path) {
   // H5Lexists needs every intermediate group to exist, so walk the path.
@@ -121,43 +211,175 @@ bool path_exists(hid_t file, const std::string& path) {
   }
 }
 
-std::vector<hsize_t> dataset_dims(hid_t dset) {
-  Handle space(H5Dget_space(dset), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
-  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  return dims;
-}
+// One open dataset with what its header declares, checked before any data is read.
+struct Dataset {
+  Handle handle;
+  std::vector<hsize_t> dims;
+  H5T_class_t type_class;
+};
 
-Handle open_dataset(hid_t file, const std::string& path, const std::string& label) {
-  if (!path_exists(file, path)) fail(label, "missing dataset " + path);
-  Handle d(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!d.ok()) fail(label, "cannot open dataset " + path);
-  return d;
-}
+class TableReader {
+ public:
+  TableReader(hid_t file, std::string label, int version) : file_(file), label_(std::move(label)), version_(version) {}
 
-std::vector<double> read_vector(hid_t file, const std::string& path, const std::string& label) {
-  Handle d = open_dataset(file, path, label);
-  const auto dims = dataset_dims(d.get());
-  if (dims.size() != 1) fail(label, path + " must be 1-D, has rank " + std::to_string(dims.size()));
-  std::vector<double> v(dims[0]);
-  if (!v.empty() && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-    fail(label, "cannot read " + path + " as float64");
-  return v;
-}
+  bool has(const std::string& path) const { return path_exists(file_, path); }
+  const std::string& label() const { return label_; }
 
-template <typename Matrix>
-Matrix read_matrix(hid_t file, const std::string& path, hid_t mem_type, const std::string& label) {
-  Handle d = open_dataset(file, path, label);
-  const auto dims = dataset_dims(d.get());
-  if (dims.size() != 2) fail(label, path + " must be 2-D [n_theta, n_alpha], has rank " + std::to_string(dims.size()));
-  Matrix m(static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(dims[1]));
-  if (m.size() > 0 && H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()) < 0)
-    fail(label, "cannot read " + path);
+  // Opens path and checks its type class and rank; for v2, also that it carries Fletcher-32.
+  Dataset open(const std::string& path, H5T_class_t want_class, std::size_t rank) const {
+    if (!has(path)) fail(label_, "missing dataset " + path);
+    Handle d(H5Dopen2(file_, path.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!d.ok()) fail(label_, "cannot open dataset " + path);
+    Handle type(H5Dget_type(d.get()), H5Tclose);
+    const H5T_class_t cls = type.ok() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    if (cls != want_class)
+      fail(label_, path + " has the wrong type (expected " + (want_class == H5T_FLOAT ? "a float" : "an integer") +
+                       " type)");
+    Handle space(H5Dget_space(d.get()), H5Sclose);
+    const int n = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
+    if (n != int(rank)) fail(label_, path + " must have rank " + std::to_string(rank) + ", has " + std::to_string(n));
+    std::vector<hsize_t> dims(rank);
+    if (H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0) fail(label_, "cannot read the shape of " + path);
+    if (version_ >= 2 && element_count(dims) > 0) require_checksum(d.get(), path);
+    return {std::move(d), std::move(dims), cls};
+  }
+
+  // A 1-D float64 axis of 2 to kMaxAxisLength entries (the cap is checked before allocating).
+  std::vector<double> axis(const std::string& path) const {
+    Dataset d = open(path, H5T_FLOAT, 1);
+    if (d.dims[0] > kMaxAxisLength)
+      fail(label_, path + " declares " + std::to_string(d.dims[0]) + " entries, more than the cap of " +
+                       std::to_string(kMaxAxisLength));
+    std::vector<double> v(d.dims[0]);
+    read(d, H5T_NATIVE_DOUBLE, v.data(), path);
+    return v;
+  }
+
+  // A 1-D float64 dataset of exactly n entries.
+  std::vector<double> vector(const std::string& path, std::size_t n) const {
+    Dataset d = open(path, H5T_FLOAT, 1);
+    expect_dims(d, {n}, path);
+    std::vector<double> v(n);
+    read(d, H5T_NATIVE_DOUBLE, v.data(), path);
+    return v;
+  }
+
+  RowMatrixXd real_matrix(const std::string& path, std::size_t n_theta, std::size_t n_alpha) const {
+    Dataset d = open(path, H5T_FLOAT, 2);
+    expect_dims(d, {n_theta, n_alpha}, path);
+    RowMatrixXd m(static_cast<Eigen::Index>(n_theta), static_cast<Eigen::Index>(n_alpha));
+    read(d, H5T_NATIVE_DOUBLE, m.data(), path);
+    return m;
+  }
+
+  // An integer [n_theta, n_alpha] flag dataset holding 0 or 1. Read as int64 so that no value
+  // is clipped into range by the conversion (HDF5 clamps out-of-range integers).
+  RowMatrixXu8 flag_matrix(const std::string& path, std::size_t n_theta, std::size_t n_alpha) const {
+    Dataset d = open(path, H5T_INTEGER, 2);
+    expect_dims(d, {n_theta, n_alpha}, path);
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> raw(static_cast<Eigen::Index>(n_theta),
+                                                                                      static_cast<Eigen::Index>(n_alpha));
+    read(d, H5T_NATIVE_INT64, raw.data(), path);
+    for (Eigen::Index k = 0; k < raw.size(); ++k)
+      if (raw.data()[k] != 0 && raw.data()[k] != 1)
+        fail(label_, path + "[" + std::to_string(k / raw.cols()) + "," + std::to_string(k % raw.cols()) +
+                         "] is not 0 or 1");
+    return raw.cast<std::uint8_t>();
+  }
+
+  RowMatrixXi32 int_matrix(const std::string& path, std::size_t n_theta, std::size_t n_alpha) const {
+    Dataset d = open(path, H5T_INTEGER, 2);
+    expect_dims(d, {n_theta, n_alpha}, path);
+    RowMatrixXi32 m(static_cast<Eigen::Index>(n_theta), static_cast<Eigen::Index>(n_alpha));
+    read(d, H5T_NATIVE_INT32, m.data(), path);
+    return m;
+  }
+
+  RowMatrixXd reaction(const std::string& path, std::size_t n_theta, std::size_t n_alpha) const {
+    Dataset d = open(path, H5T_FLOAT, 3);
+    expect_dims(d, {n_theta, n_alpha, 3}, path);
+    RowMatrixXd m(Eigen::Index(n_theta * n_alpha), 3);
+    read(d, H5T_NATIVE_DOUBLE, m.data(), path);
+    return m;
+  }
+
+  // [n_theta, n_alpha, n_elements, 27] float32, n_elements within the mesh cap; returns n_elements.
+  int fibre(const std::string& path, std::size_t n_theta, std::size_t n_alpha, std::vector<float>& out) const {
+    Dataset d = open(path, H5T_FLOAT, 4);
+    const hsize_t n_elements = d.dims[2];
+    if (n_elements < 1 || n_elements > hsize_t(kMaxMuscleElements))
+      fail(label_, path + " declares " + std::to_string(n_elements) + " elements, outside [1, " +
+                       std::to_string(kMaxMuscleElements) + "]");
+    expect_dims(d, {n_theta, n_alpha, n_elements, 27}, path);
+    out.resize(n_theta * n_alpha * n_elements * 27);
+    read(d, H5T_NATIVE_FLOAT, out.data(), path);
+    return int(n_elements);
+  }
+
+ private:
+  static hsize_t element_count(const std::vector<hsize_t>& dims) {
+    hsize_t n = 1;
+    for (hsize_t k : dims) n = (k != 0 && n > (hsize_t(1) << 62) / k) ? (hsize_t(1) << 62) : n * k;
+    return n;
+  }
+
+  std::string dims_text(const std::vector<hsize_t>& dims) const {
+    std::string s;
+    for (std::size_t k = 0; k < dims.size(); ++k) s += (k ? "x" : "") + std::to_string(dims[k]);
+    return s;
+  }
+
+  void expect_dims(const Dataset& d, const std::vector<hsize_t>& want, const std::string& path) const {
+    if (d.dims != want) fail(label_, path + " has shape " + dims_text(d.dims) + ", expected " + dims_text(want));
+  }
+
+  // A v2 file carries Fletcher-32 on every dataset (MODEL.md §9); without it a flipped data bit
+  // would go unnoticed, so its absence is refused rather than tolerated.
+  void require_checksum(hid_t dset, const std::string& path) const {
+    Handle plist(H5Dget_create_plist(dset), H5Pclose);
+    unsigned flags = 0;
+    std::size_t n_values = 0;
+    unsigned filter_config = 0;
+    if (!plist.ok() || H5Pget_filter_by_id2(plist.get(), H5Z_FILTER_FLETCHER32, &flags, &n_values, nullptr, 0,
+                                            nullptr, &filter_config) < 0)
+      fail(label_, path + " has no Fletcher-32 checksum (required by schema version 2)");
+  }
+
+  void read(const Dataset& d, hid_t mem_type, void* out, const std::string& path) const {
+    if (element_count(d.dims) == 0) return;
+    if (H5Dread(d.handle.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
+      fail(label_, "cannot read " + path + " (checksum mismatch or corrupt data)");
+  }
+
+  hid_t file_;
+  std::string label_;
+  int version_;
+};
+
+MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::size_t n_theta) {
+  MuscleTable m;
+  const std::string g = "/" + muscle + "/";
+  m.alpha = r.axis(g + "alpha");
+  const std::size_t n_alpha = m.alpha.size();
+  m.force_N = r.real_matrix(g + "force_N", n_theta, n_alpha);
+  m.converged = r.flag_matrix(g + "converged", n_theta, n_alpha);
+  for (const RealField& f : kOptionalRealFields)
+    if (r.has(g + f.name)) m.*f.member = r.real_matrix(g + f.name, n_theta, n_alpha);
+  if (r.has(g + "converged_no_contact"))
+    m.converged_no_contact = r.flag_matrix(g + "converged_no_contact", n_theta, n_alpha);
+  if (r.has(g + "newton_iterations")) m.newton_iterations = r.int_matrix(g + "newton_iterations", n_theta, n_alpha);
+  if (r.has(g + "reaction_N")) m.reaction_N = r.reaction(g + "reaction_N", n_theta, n_alpha);
+  for (const FibreField& f : kFibreFields) {
+    if (!r.has(g + f.name)) continue;
+    const int n = r.fibre(g + f.name, n_theta, n_alpha, m.*f.member);
+    if (m.n_elements != 0 && n != m.n_elements) fail(r.label(), g + f.name + " has another element count than fibre_stretch");
+    m.n_elements = n;
+  }
   return m;
 }
 
-// Accepts both variable-length (h5py default) and fixed-length string attributes (MODEL.md §9).
+// ---------------------------------------------------------------- reading: attributes
+
 // Opens a required attribute holding exactly one value: H5Aread of an array attribute into a
 // single value would write past the buffer.
 Handle open_single_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
@@ -170,6 +392,14 @@ Handle open_single_attr(hid_t obj, const char* name, const std::string& where, c
   return attr;
 }
 
+Handle open_object(hid_t file, const char* object, const std::string& label) {
+  if (std::string_view(object) != "/" && !path_exists(file, object)) fail(label, std::string("missing group ") + object);
+  Handle obj(H5Oopen(file, object, H5P_DEFAULT), H5Oclose);
+  if (!obj.ok()) fail(label, std::string("cannot open ") + object);
+  return obj;
+}
+
+// Accepts both variable-length (schema v1, h5py's default) and fixed-length strings.
 std::string read_string_attr(hid_t obj, const char* name, const std::string& where, const std::string& label) {
   Handle attr = open_single_attr(obj, name, where, label);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
@@ -185,6 +415,7 @@ std::string read_string_attr(hid_t obj, const char* name, const std::string& whe
     return s;
   }
   const std::size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > (std::size_t(1) << 24)) fail(label, "attribute " + where + "@" + name + " has an invalid size");
   std::string s(size, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), size);
@@ -206,60 +437,143 @@ double read_number_attr(hid_t obj, const char* name, const std::string& where, c
   return v;
 }
 
-// [n_theta, n_alpha, rest...] datasets read flat; returns the dimensions (empty if absent).
-template <typename T>
-std::vector<hsize_t> read_optional_flat(hid_t file, const std::string& path, hid_t mem_type, std::size_t rank,
-                                        std::vector<T>& out, const std::string& label) {
-  if (!path_exists(file, path)) return {};
-  Handle d = open_dataset(file, path, label);
-  const auto dims = dataset_dims(d.get());
-  if (dims.size() != rank) fail(label, path + " must have rank " + std::to_string(rank));
-  std::size_t n = 1;
-  for (hsize_t k : dims) n *= k;
-  out.resize(n);
-  if (n > 0 && H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    fail(label, "cannot read " + path);
-  return dims;
+// A string attribute's value, or the error that reading it raised (reported in check order).
+struct AttrResult {
+  bool ok = false;
+  std::string text;
+};
+using AttrResults = std::array<AttrResult, kNumStringAttrs>;
+
+AttrResults read_string_attrs_here(hid_t file, const std::string& label) {
+  AttrResults out;
+  for (std::size_t k = 0; k < kNumStringAttrs; ++k) {
+    try {
+      Handle obj = open_object(file, kStringAttrs[k].object, label);
+      out[k] = {true, read_string_attr(obj.get(), kStringAttrs[k].name, where_of(kStringAttrs[k]), label)};
+    } catch (const InputError& e) {
+      out[k] = {false, e.what()};
+    }
+  }
+  return out;
 }
 
-MuscleTable read_muscle(hid_t file, const std::string& muscle, const std::string& label) {
-  MuscleTable m;
-  const std::string g = "/" + muscle + "/";
-  m.alpha = read_vector(file, g + "alpha", label);
-  m.force_N = read_matrix<RowMatrixXd>(file, g + "force_N", H5T_NATIVE_DOUBLE, label);
-  m.converged = read_matrix<RowMatrixXu8>(file, g + "converged", H5T_NATIVE_UINT8, label);
-  for (auto [name, target] : {std::pair{"contact_force_N", &m.contact_force_N},
-                              std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
-                              std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
-                              std::pair{"residual_norm", &m.residual_norm},
-                              std::pair{"force_no_contact_N", &m.force_no_contact_N}})
-    if (path_exists(file, g + name)) *target = read_matrix<RowMatrixXd>(file, g + name, H5T_NATIVE_DOUBLE, label);
-  if (path_exists(file, g + "converged_no_contact"))
-    m.converged_no_contact = read_matrix<RowMatrixXu8>(file, g + "converged_no_contact", H5T_NATIVE_UINT8, label);
-  if (path_exists(file, g + "newton_iterations"))
-    m.newton_iterations = read_matrix<RowMatrixXi32>(file, g + "newton_iterations", H5T_NATIVE_INT32, label);
-  std::vector<double> reaction;
-  const auto rdims = read_optional_flat(file, g + "reaction_N", H5T_NATIVE_DOUBLE, 3, reaction, label);
-  if (!rdims.empty()) {
-    if (rdims[2] != 3) fail(label, g + "reaction_N must be [n_theta, n_alpha, 3]");
-    m.reaction_N = Eigen::Map<RowMatrixXd>(reaction.data(), static_cast<Eigen::Index>(rdims[0] * rdims[1]), 3);
+// True if any string attribute is variable-length (its type, not its value, is inspected).
+bool has_variable_length_strings(hid_t file) {
+  for (const StringAttr& a : kStringAttrs) {
+    if (std::string_view(a.object) != "/" && !path_exists(file, a.object)) continue;
+    Handle obj(H5Oopen(file, a.object, H5P_DEFAULT), H5Oclose);
+    if (!obj.ok() || H5Aexists(obj.get(), a.name) <= 0) continue;
+    Handle attr(H5Aopen(obj.get(), a.name, H5P_DEFAULT), H5Aclose);
+    Handle type(attr.ok() ? H5Aget_type(attr.get()) : -1, H5Tclose);
+    if (type.ok() && H5Tget_class(type.get()) == H5T_STRING && H5Tis_variable_str(type.get()) > 0) return true;
   }
-  for (auto [name, target] : {std::pair{"fibre_stretch", &m.fibre_stretch},
-                              std::pair{"fibre_stretch_no_contact", &m.fibre_stretch_no_contact}}) {
-    const auto fdims = read_optional_flat(file, g + name, H5T_NATIVE_FLOAT, 4, *target, label);
-    if (fdims.empty()) continue;
-    if (fdims[3] != 27) fail(label, g + name + " must be [n_theta, n_alpha, n_elements, 27]");
-    m.n_elements = static_cast<int>(fdims[2]);
-  }
-  return m;
+  return false;
 }
 
-// ---------------------------------------------------------------- writing helpers
+void append_u64(std::string& out, std::uint64_t n) { out.append(reinterpret_cast<const char*>(&n), sizeof n); }
+
+bool take_u64(const std::string& in, std::size_t& pos, std::uint64_t& n) {
+  if (in.size() - pos < sizeof n) return false;
+  std::memcpy(&n, in.data() + pos, sizeof n);
+  pos += sizeof n;
+  return true;
+}
+
+// Reads everything from fd until EOF or the deadline; false on timeout.
+bool read_until_eof(int fd, std::string& out, std::chrono::steady_clock::time_point deadline) {
+  char buf[65536];
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return false;
+    pollfd p{fd, POLLIN, 0};
+    const int rc = ::poll(&p, 1, int(left.count()));
+    if (rc < 0 && errno == EINTR) continue;
+    if (rc <= 0) return false;
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return true;
+    out.append(buf, std::size_t(n));
+  }
+}
+
+// libhdf5 1.10 looks variable-length strings up in the global heap by an index it does not
+// bound-check (H5HG_read), so one flipped bit in a schema-v1 file crashed the reader. Those
+// strings are therefore read in a child process: a crash or a hang there (10 s) is a refused
+// file, not a dead program. The parent has no HDF5 handle open on the file while it forks.
+AttrResults read_string_attrs_isolated(const std::string& path) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) fail(path, std::string("cannot create a pipe: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    fail(path, std::string("cannot fork to read the string attributes: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    // A crash here is expected on a damaged file: no core file, and glibc's or libhdf5's
+    // messages do not reach the user (the parent reports the refusal in one line).
+    const rlimit no_core{0, 0};
+    ::setrlimit(RLIMIT_CORE, &no_core);
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) ::dup2(null, STDERR_FILENO);
+    int code = 0;
+    try {
+      std::string out;
+      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+      if (!file.ok()) ::_exit(5);
+      for (const AttrResult& r : read_string_attrs_here(file.get(), path)) {
+        out.push_back(r.ok ? 1 : 0);
+        append_u64(out, r.text.size());
+        out += r.text;
+      }
+      for (std::size_t done = 0; done < out.size();) {
+        const ssize_t n = ::write(fds[1], out.data() + done, out.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) ::_exit(6);
+        done += std::size_t(n);
+      }
+    } catch (...) {
+      code = 4;
+    }
+    ::_exit(code);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  const bool finished = read_until_eof(fds[0], bytes, std::chrono::steady_clock::now() + std::chrono::seconds(10));
+  ::close(fds[0]);
+  if (!finished) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!finished) fail(path, "reading its string attributes did not finish within 10 s (corrupt file)");
+  if (WIFSIGNALED(status) || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    fail(path, "its variable-length string attributes are corrupt (libhdf5 failed reading them)");
+  AttrResults out;
+  std::size_t pos = 0;
+  for (AttrResult& r : out) {
+    std::uint64_t n = 0;
+    if (pos >= bytes.size()) fail(path, "string attributes came back incomplete");
+    r.ok = bytes[pos++] == 1;
+    if (!take_u64(bytes, pos, n) || bytes.size() - pos < n) fail(path, "string attributes came back incomplete");
+    r.text = bytes.substr(pos, n);
+    pos += n;
+  }
+  return out;
+}
+
+const std::string& value_of(const AttrResult& r) {
+  if (!r.ok) throw InputError(r.text);
+  return r.text;
+}
+
+// ---------------------------------------------------------------- writing
 
 class Writer {
  public:
   Writer(hid_t file, const TableWriteOptions& options, std::string label)
       : file_(file), options_(options), label_(std::move(label)) {}
+
+  const TableWriteOptions& options() const { return options_; }
 
   bool wanted(const std::string& path) const {
     return std::find(options_.omit_datasets.begin(), options_.omit_datasets.end(), path) ==
@@ -271,20 +585,46 @@ class Writer {
     if (!g.ok()) fail(label_, "cannot create group " + path);
   }
 
-  void dataset(const std::string& path, const std::vector<hsize_t>& dims, hid_t file_type, hid_t mem_type,
-               const void* data) {
+  // Schema v2: chunked with a Fletcher-32 checksum (after any compression, so it covers the
+  // bytes on disk). chunk empty: one chunk holding the whole dataset.
+  Handle creation_plist(const std::string& path, const std::vector<hsize_t>& dims, std::vector<hsize_t> chunk,
+                        bool compress) const {
+    Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    const bool empty = std::any_of(dims.begin(), dims.end(), [](hsize_t n) { return n == 0; });
+    if (options_.legacy_v1 ? !compress : empty) return plist;  // v1 compressed only the fibre fields
+    if (chunk.empty()) chunk = dims;
+    bool ok = H5Pset_chunk(plist.get(), int(chunk.size()), chunk.data()) >= 0;
+    if (compress) ok = ok && H5Pset_shuffle(plist.get()) >= 0 && H5Pset_deflate(plist.get(), 4) >= 0;
+    if (!options_.legacy_v1 && !options_.no_checksums) ok = ok && H5Pset_fletcher32(plist.get()) >= 0;
+    if (!ok) fail(label_, "cannot set the chunked layout and checksum of " + path);
+    return plist;
+  }
+
+  void dataset(const std::string& path, std::vector<hsize_t> dims, hid_t file_type, hid_t mem_type, const void* data,
+               std::vector<hsize_t> chunk = {}, bool compress = false) {
     if (!wanted(path)) return;
+    const bool huge = path == options_.huge_dataset;
+    if (huge) {
+      dims.assign(dims.size(), dims.size() == 1 ? hsize_t(1) << 40 : hsize_t(1) << 20);
+      chunk.assign(dims.size(), 1);
+    }
     Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-    Handle d(H5Dcreate2(file_, path.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+    Handle plist = creation_plist(path, dims, chunk, compress);
+    Handle d(H5Dcreate2(file_, path.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
              H5Dclose);
     if (!d.ok()) fail(label_, "cannot create dataset " + path);
     const bool empty = std::any_of(dims.begin(), dims.end(), [](hsize_t n) { return n == 0; });
-    if (!empty && H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    if (!empty && !huge && H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       fail(label_, "cannot write dataset " + path);
   }
 
   void vector(const std::string& path, const std::vector<double>& v) {
     dataset(path, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data());
+  }
+
+  template <typename Matrix>
+  void matrix(const std::string& path, const Matrix& m, hid_t file_type, hid_t mem_type) {
+    dataset(path, {hsize_t(m.rows()), hsize_t(m.cols())}, file_type, mem_type, m.data());
   }
 
   bool wanted_attr(const std::string& where, const char* name) const {
@@ -300,14 +640,15 @@ class Writer {
                                      : Handle(H5Screate(H5S_SCALAR), H5Sclose);
   }
 
+  // Schema v2: fixed-length, null-padded UTF-8 (kept in the object header, not the global heap).
   void string_attr(hid_t obj, const std::string& where, const char* name, const std::string& value) {
     if (!wanted_attr(where, name)) return;
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
     Handle space = attr_space();
-    if (options_.fixed_length_strings) {
+    if (!options_.legacy_v1) {
       H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
       H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
-      if (options_.fixed_length_utf8) H5Tset_cset(type.get(), H5T_CSET_UTF8);
+      H5Tset_cset(type.get(), options_.fixed_length_ascii ? H5T_CSET_ASCII : H5T_CSET_UTF8);
       Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
       std::string padded = value.empty() ? std::string(1, '\0') : value;
       if (options_.array_attributes) padded += padded;
@@ -334,49 +675,28 @@ class Writer {
   }
 
   void muscle(const std::string& name, const MuscleTable& m) {
-    group("/" + name);
-    vector("/" + name + "/alpha", m.alpha);
-    const std::vector<hsize_t> dims = {static_cast<hsize_t>(m.force_N.rows()), static_cast<hsize_t>(m.force_N.cols())};
-    dataset("/" + name + "/force_N", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.force_N.data());
-    const std::vector<hsize_t> cdims = {static_cast<hsize_t>(m.converged.rows()),
-                                        static_cast<hsize_t>(m.converged.cols())};
-    dataset("/" + name + "/converged", cdims, H5T_STD_U8LE, H5T_NATIVE_UINT8, m.converged.data());
     const std::string g = "/" + name + "/";
-    for (auto [field, source] : {std::pair{"contact_force_N", &m.contact_force_N},
-                                 std::pair{"contact_normal_integral_N", &m.contact_normal_integral_N},
-                                 std::pair{"hinge_moment_Nmm", &m.hinge_moment_Nmm},
-                                 std::pair{"residual_norm", &m.residual_norm},
-                                 std::pair{"force_no_contact_N", &m.force_no_contact_N}})
-      if (source->size() > 0)
-        dataset(g + field, {hsize_t(source->rows()), hsize_t(source->cols())}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                source->data());
+    group("/" + name);
+    vector(g + "alpha", m.alpha);
+    matrix(g + "force_N", m.force_N, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
+    matrix(g + "converged", m.converged, options_.converged_as_float ? H5T_IEEE_F64LE : H5T_STD_U8LE,
+           H5T_NATIVE_UINT8);
+    for (const RealField& f : kOptionalRealFields)
+      if ((m.*f.member).size() > 0) matrix(g + f.name, m.*f.member, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
     if (m.converged_no_contact.size() > 0)
-      dataset(g + "converged_no_contact", {hsize_t(m.converged_no_contact.rows()), hsize_t(m.converged_no_contact.cols())},
-              H5T_STD_U8LE, H5T_NATIVE_UINT8, m.converged_no_contact.data());
+      matrix(g + "converged_no_contact", m.converged_no_contact, H5T_STD_U8LE, H5T_NATIVE_UINT8);
     if (m.newton_iterations.size() > 0)
-      dataset(g + "newton_iterations", {hsize_t(m.newton_iterations.rows()), hsize_t(m.newton_iterations.cols())},
-              H5T_STD_I32LE, H5T_NATIVE_INT32, m.newton_iterations.data());
+      matrix(g + "newton_iterations", m.newton_iterations, H5T_STD_I32LE, H5T_NATIVE_INT32);
+    const hsize_t n_theta = hsize_t(m.force_N.rows()), n_alpha = hsize_t(m.force_N.cols());
     if (m.reaction_N.size() > 0)
-      dataset(g + "reaction_N", {dims[0], dims[1], 3}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.reaction_N.data());
-    for (auto [field, source] : {std::pair{"fibre_stretch", &m.fibre_stretch},
-                                 std::pair{"fibre_stretch_no_contact", &m.fibre_stretch_no_contact}})
-      if (!source->empty()) fibre_dataset(g + field, {dims[0], dims[1], hsize_t(m.n_elements), 27}, source->data());
-  }
-
-  // One chunk per (θ, α) node, so a reader of one state decompresses only that state.
-  void fibre_dataset(const std::string& path, const std::vector<hsize_t>& dims, const float* data) {
-    if (!wanted(path)) return;
-    Handle space(H5Screate_simple(4, dims.data(), nullptr), H5Sclose);
-    Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    const hsize_t chunk[4] = {1, 1, dims[2], dims[3]};
-    if (H5Pset_chunk(plist.get(), 4, chunk) < 0 || H5Pset_shuffle(plist.get()) < 0 ||
-        H5Pset_deflate(plist.get(), 4) < 0)
-      fail(label_, "cannot set chunked compression for " + path);
-    Handle d(H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-             H5Dclose);
-    if (!d.ok()) fail(label_, "cannot create dataset " + path);
-    if (H5Dwrite(d.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      fail(label_, "cannot write dataset " + path);
+      dataset(g + "reaction_N", {n_theta, n_alpha, 3}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.reaction_N.data());
+    // One chunk per (θ, α) node, so a reader of one state decompresses only that state.
+    for (const FibreField& f : kFibreFields)
+      if (!(m.*f.member).empty()) {
+        const hsize_t n_el = hsize_t(m.n_elements);
+        dataset(g + f.name, {n_theta, n_alpha, n_el, 27}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (m.*f.member).data(),
+                {1, 1, n_el, 27}, true);
+      }
   }
 
  private:
@@ -385,128 +705,130 @@ class Writer {
   std::string label_;
 };
 
+void write_contents(hid_t f, const ForceTable& t, Writer& w) {
+  w.group("/grid");
+  w.vector("/grid/theta_deg", t.theta_deg);
+  w.muscle("biceps", t.biceps);
+  w.muscle("triceps", t.triceps);
+  w.group("/lever_arms");
+  w.vector("/lever_arms/theta_deg", t.lever_arms.theta_deg);
+  w.vector("/lever_arms/biceps_mm", t.lever_arms.biceps_mm);
+  w.vector("/lever_arms/triceps_mm", t.lever_arms.triceps_mm);
+  {
+    Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
+    w.number_attr(la.get(), "/lever_arms", "forearm_length_mm", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                  &t.lever_arms.forearm_length_mm);
+    w.string_attr(la.get(), "/lever_arms", "source", t.lever_arms.source);
+  }
+  // Last, so that a file cut short anywhere above has no schema and is never read as a table.
+  Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+  w.string_attr(root.get(), "/", "model_sha256", t.model_sha256);
+  w.string_attr(root.get(), "/", "created_utc", t.created_utc);
+  w.string_attr(root.get(), "/", "generator", t.generator);
+  w.string_attr(root.get(), "/", "model_config", t.model_config);
+  const int version = t.schema_version;
+  const double float_version = w.options().schema_version_as_float;
+  if (float_version != 0.0)
+    w.number_attr(root.get(), "/", "schema_version", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &float_version);
+  else
+    w.number_attr(root.get(), "/", "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
+  w.string_attr(root.get(), "/", "schema", t.schema);
+}
+
 }  // namespace
 
 void validate_table(const ForceTable& t, const std::string& label) {
   if (t.schema != kTableSchema) fail(label, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
-  if (t.schema_version > kTableSchemaVersion)
-    fail(label, "schema_version " + std::to_string(t.schema_version) + " is newer than supported version " +
-                    std::to_string(kTableSchemaVersion));
-  if (t.schema_version < 1) fail(label, "schema_version " + std::to_string(t.schema_version) + " is invalid");
-  check_axis(t.theta_deg, label, "/grid/theta_deg");
+  check_version(double(t.schema_version), label);
+  check_axis(t.theta_deg, label, "/grid/theta_deg", 0.0, kMaxTableTheta_deg);
   check_muscle(t.biceps, t.theta_deg.size(), label, "biceps");
   check_muscle(t.triceps, t.theta_deg.size(), label, "triceps");
-  const auto& la = t.lever_arms;
-  check_axis(la.theta_deg, label, "/lever_arms/theta_deg");
-  if (la.biceps_mm.size() != la.theta_deg.size() || la.triceps_mm.size() != la.theta_deg.size())
-    fail(label, "/lever_arms datasets differ in length from /lever_arms/theta_deg");
-  for (std::size_t i = 0; i < la.theta_deg.size(); ++i)
-    if (!std::isfinite(la.biceps_mm[i]) || !std::isfinite(la.triceps_mm[i]))
-      fail(label, "/lever_arms has a non-finite lever arm at index " + std::to_string(i));
-  if (!(la.forearm_length_mm > 0.0)) fail(label, "/lever_arms@forearm_length_mm must be positive");
-  if (la.source != "paper-polynomial" && la.source != "model-geometry")
-    fail(label, "/lever_arms@source is \"" + la.source + "\", expected \"paper-polynomial\" or \"model-geometry\"");
-  // Sampled lever arms are interpolated, not extrapolated: they must span the force grid.
-  if (la.source == "model-geometry" &&
-      (la.theta_deg.front() > t.theta_deg.front() || la.theta_deg.back() < t.theta_deg.back()))
-    fail(label,
-         "/lever_arms/theta_deg does not cover /grid/theta_deg (model-geometry lever arms would be extrapolated)");
+  check_lever_arms(t.lever_arms, t.theta_deg, label);
 }
 
 ForceTable read_table(const std::string& path) {
   silence_hdf5();
-  if (!std::filesystem::exists(path)) fail(path, "no such file");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    fail(path, errno == ENOENT ? "no such file" : std::string("cannot open: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) fail(path, "is not a regular file");
   if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "not an HDF5 file");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) fail(path, "cannot open HDF5 file");
-  const hid_t f = file.get();
-
-  ForceTable t;
+  auto open_file = [&] {
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) fail(path, "cannot open HDF5 file");
+    return file;
+  };
+  AttrResults strings;
+  bool variable_length = false;
   {
-    Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
-    // Check the schema before anything else, so a foreign file gets the clearest message.
+    Handle file = open_file();
+    Handle root(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose);
+    // The schema is checked before anything else, so a foreign file gets the clearest message.
     if (H5Aexists(root.get(), "schema") <= 0)
       fail(path, "missing attribute /@schema: not an elbow force table, or one whose writing did not finish");
-    t.schema = read_string_attr(root.get(), "schema", "/", path);
-    if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
-    const double version = read_number_attr(root.get(), "schema_version", "/", path);
-    if (version != std::floor(version)) fail(path, "schema_version is not an integer");
-    t.schema_version = static_cast<int>(version);
-    if (t.schema_version > kTableSchemaVersion)
-      fail(path, "schema_version " + std::to_string(t.schema_version) + " is newer than supported version " +
-                     std::to_string(kTableSchemaVersion));
-    t.model_sha256 = read_string_attr(root.get(), "model_sha256", "/", path);
-    t.created_utc = read_string_attr(root.get(), "created_utc", "/", path);
-    t.generator = read_string_attr(root.get(), "generator", "/", path);
-    t.model_config = read_string_attr(root.get(), "model_config", "/", path);
+    variable_length = has_variable_length_strings(file.get());
+    if (!variable_length) strings = read_string_attrs_here(file.get(), path);
   }
-  t.theta_deg = read_vector(f, "/grid/theta_deg", path);
-  t.biceps = read_muscle(f, "biceps", path);
-  t.triceps = read_muscle(f, "triceps", path);
-  t.lever_arms.theta_deg = read_vector(f, "/lever_arms/theta_deg", path);
-  t.lever_arms.biceps_mm = read_vector(f, "/lever_arms/biceps_mm", path);
-  t.lever_arms.triceps_mm = read_vector(f, "/lever_arms/triceps_mm", path);
+  if (variable_length) strings = read_string_attrs_isolated(path);
+
+  ForceTable t;
+  t.schema = value_of(strings[0]);
+  if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
+  Handle file = open_file();
+  const hid_t f = file.get();
   {
-    Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
-    t.lever_arms.forearm_length_mm = read_number_attr(la.get(), "forearm_length_mm", "/lever_arms", path);
-    t.lever_arms.source = read_string_attr(la.get(), "source", "/lever_arms", path);
+    Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+    const double version = read_number_attr(root.get(), "schema_version", "/", path);
+    check_version(version, path);
+    t.schema_version = static_cast<int>(version);
   }
+  if (t.schema_version >= 2 && variable_length)
+    fail(path, "has variable-length string attributes, which schema version 2 does not allow");
+  t.model_sha256 = value_of(strings[1]);
+  t.created_utc = value_of(strings[2]);
+  t.generator = value_of(strings[3]);
+  t.model_config = value_of(strings[4]);
+
+  const TableReader r(f, path, t.schema_version);
+  t.theta_deg = r.axis("/grid/theta_deg");
+  t.biceps = read_muscle(r, "biceps", t.theta_deg.size());
+  t.triceps = read_muscle(r, "triceps", t.theta_deg.size());
+  t.lever_arms.theta_deg = r.axis("/lever_arms/theta_deg");
+  t.lever_arms.biceps_mm = r.vector("/lever_arms/biceps_mm", t.lever_arms.theta_deg.size());
+  t.lever_arms.triceps_mm = r.vector("/lever_arms/triceps_mm", t.lever_arms.theta_deg.size());
+  {
+    Handle la = open_object(f, "/lever_arms", path);
+    t.lever_arms.forearm_length_mm = read_number_attr(la.get(), "forearm_length_mm", "/lever_arms", path);
+  }
+  t.lever_arms.source = value_of(strings[5]);
   validate_table(t, path);
   return t;
 }
 
 void write_table(const std::string& path, const ForceTable& t, const TableWriteOptions& options) {
   silence_hdf5();
+  check_output_path(path);
   if (options.validate) validate_table(t, path);
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  remove_stale_temporaries(path);
+  const std::string tmp = temporary_path(path);
   {
-    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // Schema v2 uses the 1.10 file format: superblock, object headers and chunk indexes then
+    // carry checksums of their own, so flipped metadata bits are read errors too.
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!options.legacy_v1 && H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110) < 0)
+      fail(path, "cannot select the HDF5 1.10 file format");
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get()), H5Fclose);
     if (!file.ok()) fail(path, "cannot create " + tmp);
-    const hid_t f = file.get();
-    Writer w(f, options, path);
+    Writer w(file.get(), options, path);
     try {
-      w.group("/grid");
-      w.vector("/grid/theta_deg", t.theta_deg);
-      w.muscle("biceps", t.biceps);
-      w.muscle("triceps", t.triceps);
-      w.group("/lever_arms");
-      w.vector("/lever_arms/theta_deg", t.lever_arms.theta_deg);
-      w.vector("/lever_arms/biceps_mm", t.lever_arms.biceps_mm);
-      w.vector("/lever_arms/triceps_mm", t.lever_arms.triceps_mm);
-      {
-        Handle la(H5Gopen2(f, "/lever_arms", H5P_DEFAULT), H5Gclose);
-        w.number_attr(la.get(), "/lever_arms", "forearm_length_mm", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                      &t.lever_arms.forearm_length_mm);
-        w.string_attr(la.get(), "/lever_arms", "source", t.lever_arms.source);
-      }
-      {
-        // Last, so that a file cut short anywhere above has no schema and is never read as a table.
-        Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
-        w.string_attr(root.get(), "/", "model_sha256", t.model_sha256);
-        w.string_attr(root.get(), "/", "created_utc", t.created_utc);
-        w.string_attr(root.get(), "/", "generator", t.generator);
-        w.string_attr(root.get(), "/", "model_config", t.model_config);
-        const int version = t.schema_version;
-        w.number_attr(root.get(), "/", "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
-        w.string_attr(root.get(), "/", "schema", t.schema);
-      }
-      if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) fail(path, "cannot flush " + tmp);
+      write_contents(file.get(), t, w);
+      if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) fail(path, "cannot flush " + tmp);
     } catch (...) {
       std::remove(tmp.c_str());
       throw;
     }
   }
-  // Data on disk before the rename makes it visible, so a crash never leaves a torn table under path.
-  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    fail(path, "cannot rename temporary file into place: " + ec.message());
-  }
+  commit_temporary(tmp, path);
 }
 
 }  // namespace elbow::eq

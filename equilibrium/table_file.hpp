@@ -1,7 +1,9 @@
 #pragma once
-// Force table file, schema v1 (MODEL.md §9): a plain in-memory ForceTable and the only two
-// functions that touch the HDF5 files. write_table() is the only code that creates table
-// files, read_table() the only code that opens them; HDF5 itself stays inside table_file.cpp.
+// Force table file (MODEL.md §9; docs/equilibrium.md, "Table file"): a plain in-memory
+// ForceTable and the only two functions that touch the HDF5 files. write_table() is the only
+// code that creates table files (schema version 2), read_table() the only code that opens them
+// (versions 1 and 2); HDF5 itself stays inside table_file.cpp.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,8 +17,20 @@ using RowMatrixXu8 = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic,
 using RowMatrixXi32 = Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 inline constexpr const char* kTableSchema = "elbow-force-table";
-inline constexpr int kTableSchemaVersion = 1;
+inline constexpr int kTableSchemaVersion = 2;        // what write_table writes
+inline constexpr int kOldestTableSchemaVersion = 1;  // the oldest version read_table reads
 inline constexpr double kDefaultForearmLength_mm = 282.5;  // MODEL.md §1
+
+// Caps, checked against a file's declared dataset shapes before anything is allocated.
+// 2001 nodes resolve 180° in 0.09° steps (the shipped grid has 141 x 11).
+inline constexpr std::size_t kMaxAxisLength = 2001;
+// Elements of one muscle mesh: the model refuses finer meshes (a [15, 15, 64] mesh needs
+// gigabytes per solve) and a table's fibre fields may not declare more.
+inline constexpr int kMaxMuscleElements = 2048;
+// Domain rules (MODEL.md §9) every table must satisfy, whatever its version.
+inline constexpr double kMaxTableTheta_deg = 180.0;
+inline constexpr double kMaxLeverArm_mm = 200.0;
+inline constexpr double kMinForearmLength_mm = 100.0, kMaxForearmLength_mm = 500.0;
 
 // One muscle's surface: force_N and converged are [n_theta, n_alpha], theta-major.
 // The optional datasets of MODEL.md §9 are empty (size 0) when the file lacks them.
@@ -59,26 +73,35 @@ struct ForceTable {
   LeverArmTable lever_arms;
 };
 
-// Throws elbow::InputError("<label>: <problem>") for the first violation of schema v1:
-// wrong schema, newer version, non-increasing axes, shape mismatches, NaN forces.
+// Throws elbow::InputError("<label>: <problem>") for the first violation of the schema: wrong
+// schema, unknown version, axes not strictly increasing inside their domain or over the cap,
+// shape mismatches, converged not 0/1, non-finite or negative forces at converged nodes,
+// implausible lever arms or forearm length.
 void validate_table(const ForceTable& table, const std::string& label);
 
-// Reads and validates a schema-v1 file. Errors are one line naming the file and problem.
+// Reads and validates a schema-v1 or -v2 file: every dataset's type and declared shape are
+// checked against the grid before it is read, v2 data against its Fletcher-32 checksums.
+// Errors are one line naming the file, the dataset or attribute, and the problem.
 ForceTable read_table(const std::string& path);
 
 // Test hook: lets a test produce each malformed-file class through the one writer.
 struct TableWriteOptions {
   bool validate = true;                    // false: write the table as given, even if invalid
-  bool fixed_length_strings = false;       // true: fixed-length attributes (reader must accept)
-  bool fixed_length_utf8 = false;          // with fixed_length_strings: UTF-8 rather than ASCII character set
+  bool legacy_v1 = false;                  // schema-v1 layout: variable-length strings, no checksums
+  bool no_checksums = false;               // datasets without Fletcher-32 (a v2 reader must refuse)
+  double schema_version_as_float = 0.0;    // nonzero: /@schema_version written as this float64
+  bool fixed_length_ascii = false;         // fixed-length strings in the ASCII character set (h5py's bytes)
+  bool converged_as_float = false;         // /<muscle>/converged as float64 (reader must refuse)
+  std::string huge_dataset;                // HDF5 path declared 2^20 x 2^20 (chunks never written)
   std::vector<std::string> omit_datasets;  // HDF5 paths to leave out, e.g. "/triceps/converged"
   std::vector<std::string> omit_attributes;  // "<object>@<name>" to leave out, e.g. "/lever_arms@source"
   bool array_attributes = false;           // true: every attribute as a 2-element array (reader must refuse)
 };
 
-// Writes to "<path>.tmp-<pid>" and renames it over path, so a reader never sees a partial file.
-// The root attributes, schema first, are written last: a file cut short at any point lacks
-// them and is rejected, whatever wrote it.
+// Writes schema version 2 to "<path>.tmp-<pid>" and renames it over path (output_file.hpp), so a
+// reader never sees a partial file; refuses a path that is a symlink or not a regular file, and
+// removes temporaries a killed writer of the same path left. The root attributes, schema last,
+// are written after every dataset: a file cut short at any point lacks them and is rejected.
 void write_table(const std::string& path, const ForceTable& table, const TableWriteOptions& options = {});
 
 }  // namespace elbow::eq

@@ -1,4 +1,4 @@
-// Schema-v1 reader/writer: round trip, string flavours, and every malformed-input class.
+// Table reader/writer: round trip, string flavours, and every malformed-input class.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,7 +42,7 @@ TEST(TableFile, RoundTripKeepsEveryField) {
   const ForceTable r = read_table(path);
   const ForceTable& t = paper_table();
   EXPECT_EQ(r.schema, "elbow-force-table");
-  EXPECT_EQ(r.schema_version, 1);
+  EXPECT_EQ(r.schema_version, 2);
   EXPECT_EQ(r.model_sha256, t.model_sha256);
   EXPECT_EQ(r.model_sha256.size(), 64u);
   EXPECT_EQ(r.generator, t.generator);
@@ -79,9 +79,9 @@ TEST(TableFile, WriterRefusesAnInvalidTable) {
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
-TEST(TableFile, AcceptsFixedLengthStrings) {
+TEST(TableFile, AcceptsFixedLengthAsciiStrings) {
   TableWriteOptions o;
-  o.fixed_length_strings = true;
+  o.fixed_length_ascii = true;
   const std::string path = scratch("fixed_strings.h5");
   write_table(path, paper_table(), o);
   const ForceTable r = read_table(path);
@@ -90,10 +90,8 @@ TEST(TableFile, AcceptsFixedLengthStrings) {
   EXPECT_EQ(r.model_sha256, paper_table().model_sha256);
 }
 
-TEST(TableFile, AcceptsFixedLengthUtf8Strings) {
+TEST(TableFile, WritesFixedLengthUtf8Strings) {
   TableWriteOptions o;
-  o.fixed_length_strings = true;
-  o.fixed_length_utf8 = true;
   ForceTable t = paper_table();
   t.model_config = "θ₀ = 60°";  // non-ASCII bytes survive
   const std::string path = scratch("fixed_utf8.h5");
@@ -117,9 +115,11 @@ TEST(TableFile, RejectsArrayAttributes) {
   // Reading a 2-element attribute into one value would overrun the buffer; it must be refused.
   TableWriteOptions o;
   o.array_attributes = true;
-  expect_rejected(write_bad("array_attrs.h5", paper_table(), o), "attribute /@schema must hold a single value");
-  o.fixed_length_strings = true;
   expect_rejected(write_bad("array_attrs_fixed.h5", paper_table(), o), "attribute /@schema must hold a single value");
+  o.legacy_v1 = true;
+  ForceTable v1 = paper_table();
+  v1.schema_version = 1;
+  expect_rejected(write_bad("array_attrs.h5", v1, o), "attribute /@schema must hold a single value");
 }
 
 TEST(TableFile, RejectsAFileWithoutSchemaAsNotATable) {
@@ -151,8 +151,8 @@ TEST(TableFile, RejectsWrongSchema) {
 
 TEST(TableFile, RejectsNewerVersion) {
   ForceTable t = paper_table();
-  t.schema_version = 2;
-  expect_rejected(write_bad("newer.h5", t), "schema_version 2 is newer");
+  t.schema_version = 3;
+  expect_rejected(write_bad("newer.h5", t), "schema_version 3 is newer");
 }
 
 TEST(TableFile, RejectsEachMissingDataset) {
