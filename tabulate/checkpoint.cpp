@@ -1,15 +1,20 @@
 #include "tabulate/checkpoint.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
+#include "equilibrium/output_file.hpp"
 #include "equilibrium/sha256.hpp"
 #include "fe_core/errors.hpp"
 
@@ -61,51 +66,100 @@ std::string checkpoint_frame(const std::string& payload) {
   return frame;
 }
 
+namespace {
+
+// A whole frame at pos whose checksum holds: its payload and the position after it.
+std::optional<std::pair<std::string, std::size_t>> frame_at(const std::string& bytes, std::size_t pos) {
+  if (bytes.size() - pos < kFrameHeaderLength) return std::nullopt;
+  std::uint64_t n = 0;
+  std::memcpy(&n, bytes.data() + pos, sizeof n);
+  if (bytes.size() - pos - kFrameHeaderLength < n) return std::nullopt;
+  const std::string_view digest(bytes.data() + pos + sizeof n, kDigestLength);
+  std::string payload = bytes.substr(pos + kFrameHeaderLength, n);
+  if (eq::sha256_hex(payload) != digest) return std::nullopt;
+  return std::pair{std::move(payload), pos + kFrameHeaderLength + std::size_t(n)};
+}
+
+bool is_hex_digest(const std::string& bytes, std::size_t at) {
+  for (std::size_t k = 0; k < kDigestLength; ++k) {
+    const char c = bytes[at + k];
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
+}
+
+// The next intact frame after a damaged one at pos: a corrupt length gives no jump to trust,
+// so every later offset whose 64 digest bytes are hex is tried.
+std::size_t next_intact_frame(const std::string& bytes, std::size_t pos) {
+  for (std::size_t p = pos + 1; p + kFrameHeaderLength <= bytes.size(); ++p)
+    if (is_hex_digest(bytes, p + sizeof(std::uint64_t)) && frame_at(bytes, p)) return p;
+  return std::string::npos;
+}
+
+}  // namespace
+
 CheckpointContents read_checkpoint(const std::string& path, const std::string& expected_header) {
+  std::error_code ec;
+  if (std::filesystem::is_symlink(path, ec) || !std::filesystem::is_regular_file(path, ec))
+    fail(path, "checkpoint is not a regular file; delete or move it");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open checkpoint");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.compare(0, kMagicLength, kCheckpointMagic) != 0 || bytes.size() < kMagicLength)
+  if (bytes.size() < kMagicLength || bytes.compare(0, kMagicLength, kCheckpointMagic) != 0)
     fail(path, "not an elbow tabulate checkpoint");
   CheckpointContents c;
   std::size_t pos = kMagicLength;
-  bool have_header = false;
+  auto first = frame_at(bytes, pos);
+  if (!first) fail(path, "checkpoint has no intact header");
+  if (first->first != expected_header)
+    fail(path, "checkpoint belongs to another tabulation (" + first_difference(first->first, expected_header) +
+                   " differs); delete it to start afresh, or tabulate to another --out");
+  pos = c.valid_bytes = first->second;
   while (pos < bytes.size()) {
-    std::uint64_t n = 0;
-    if (bytes.size() - pos < kFrameHeaderLength) break;
-    std::memcpy(&n, bytes.data() + pos, sizeof n);
-    if (bytes.size() - pos - kFrameHeaderLength < n) break;
-    const std::string digest = bytes.substr(pos + sizeof n, kDigestLength);
-    std::string payload = bytes.substr(pos + kFrameHeaderLength, n);
-    if (eq::sha256_hex(payload) != digest) break;
-    pos += kFrameHeaderLength + n;
-    if (!have_header) {
-      if (payload != expected_header)
-        fail(path, "checkpoint belongs to another tabulation (" + first_difference(payload, expected_header) +
-                       " differs); delete it or run without --resume");
-      have_header = true;
-    } else {
-      c.records.push_back(std::move(payload));
+    if (auto frame = frame_at(bytes, pos)) {
+      c.records.push_back(std::move(frame->first));
+      pos = c.valid_bytes = frame->second;
+      continue;
     }
-    c.valid_bytes = pos;
+    // A damaged frame: corrupt in the middle if an intact one follows, else the torn end.
+    const std::size_t next = next_intact_frame(bytes, pos);
+    if (next == std::string::npos) break;
+    ++c.corrupt_records;
+    pos = next;
   }
-  if (!have_header) fail(path, "checkpoint has no intact header");
   c.dropped_torn_frame = c.valid_bytes < bytes.size();
   return c;
 }
 
+// Held for the writer's lifetime: a second run on the same output fails at once instead of
+// interleaving its frames with ours.
+void lock(int fd, const std::string& path) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    fail(path, err == EWOULDBLOCK ? "checkpoint is in use by another running tabulation"
+                                  : std::string("cannot lock checkpoint: ") + std::strerror(err));
+  }
+}
+
 CheckpointWriter CheckpointWriter::create(const std::string& path, const std::string& header) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail(path, std::string("cannot create checkpoint: ") + std::strerror(errno));
+  // O_EXCL: never truncate a checkpoint another run created since we looked (nor follow a link).
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0)
+    fail(path, errno == EEXIST ? "checkpoint appeared meanwhile (another tabulation of the same --out?)"
+                               : std::string("cannot create checkpoint: ") + std::strerror(errno));
+  lock(fd, path);
   CheckpointWriter w(path, fd);
   write_all(fd, std::string(kCheckpointMagic, kMagicLength) + checkpoint_frame(header), path);
   sync(fd, path);
+  eq::sync_directory_of(path);
   return w;
 }
 
 CheckpointWriter CheckpointWriter::resume(const std::string& path, std::uint64_t valid_bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) fail(path, std::string("cannot reopen checkpoint: ") + std::strerror(errno));
+  lock(fd, path);
   CheckpointWriter w(path, fd);
   if (::ftruncate(fd, off_t(valid_bytes)) != 0 || ::lseek(fd, off_t(valid_bytes), SEEK_SET) < 0)
     fail(path, std::string("cannot cut the torn end off the checkpoint: ") + std::strerror(errno));
@@ -126,9 +180,9 @@ void CheckpointWriter::append(const std::string& payload) {
 }
 
 void CheckpointWriter::remove() {
+  ::unlink(path_.c_str());  // while still locked, so no other run takes up the old file
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  ::unlink(path_.c_str());
 }
 
 }  // namespace elbow::model

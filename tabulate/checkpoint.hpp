@@ -7,7 +7,9 @@
 // frame is one encoded column (column_solver.hpp). Each frame is written, flushed and
 // fsync'd before the next column is taken as done, so after SIGKILL or power loss the file
 // holds every reported column and at most one torn frame at its end, which the reader
-// detects (short frame or checksum mismatch) and drops.
+// detects (short frame or checksum mismatch) and drops. A damaged frame followed by intact
+// ones (a disk error, not a crash) is skipped and counted; the frames after it are kept.
+// The writer holds an exclusive flock(2) on the file, so two runs never write one checkpoint.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,8 +18,9 @@ namespace elbow::model {
 
 struct CheckpointContents {
   std::vector<std::string> records;  // column payloads, in file order
-  std::uint64_t valid_bytes = 0;     // length of the intact prefix (header and whole frames)
-  bool dropped_torn_frame = false;
+  std::uint64_t valid_bytes = 0;     // end of the last intact frame; a resumed run appends here
+  bool dropped_torn_frame = false;   // bytes after valid_bytes that are no whole frame
+  std::size_t corrupt_records = 0;   // damaged frames followed by intact ones, skipped
 };
 
 // Reads a checkpoint; throws InputError if the file is not a checkpoint or its header is not
@@ -26,9 +29,9 @@ CheckpointContents read_checkpoint(const std::string& path, const std::string& e
 
 class CheckpointWriter {
  public:
-  // Starts a new checkpoint holding only the header (replacing any file at path).
+  // Starts a new checkpoint holding only the header; refuses if a file exists at path.
   static CheckpointWriter create(const std::string& path, const std::string& header);
-  // Continues a checkpoint after its intact prefix, cutting off a torn last frame.
+  // Continues a checkpoint after its last intact frame, cutting off a torn end.
   static CheckpointWriter resume(const std::string& path, std::uint64_t valid_bytes);
 
   CheckpointWriter(CheckpointWriter&& other) noexcept;

@@ -7,6 +7,8 @@
 #include <optional>
 #include <thread>
 
+#include "equilibrium/output_file.hpp"
+#include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/lever_arm_fit.hpp"
@@ -23,6 +25,10 @@ TabulationJob make_job(const TabulateOptions& o) {
   job.model = load_model_config(o.model_path.empty() ? default_model_path() : o.model_path);
   job.theta_deg = parse_axis(o.theta, "--theta");
   job.alpha = parse_axis(o.alpha, "--alpha");
+  for (const auto& [axis, name] : {std::pair{&job.theta_deg, "--theta"}, std::pair{&job.alpha, "--alpha"}})
+    if (axis->size() > eq::kMaxAxisLength)
+      throw InputError(std::string(name) + ": " + std::to_string(axis->size()) + " values, more than the cap of " +
+                       std::to_string(eq::kMaxAxisLength) + " (docs/tabulate.md)");
   try {
     for (double t : job.theta_deg) check_state_input(t, 0.0);
   } catch (const InputError& e) {
@@ -143,6 +149,10 @@ std::vector<ColumnId> decode_ids(const std::string& s) {
 // collects the others' columns as they finish.
 TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   if (o.out_path.empty()) throw InputError("--out is required");
+  if (o.threads < 0) throw InputError("--threads must be >= 1");
+  // Before any solve: a run of hours must not end on an output it may not replace.
+  eq::check_output_path(o.out_path);
+  eq::check_output_path(checkpoint_path(o.out_path));
   const bool root = ranks.is_root();
   if (!root) o.quiet = true;
   TabulationJob job = make_job(o);
@@ -155,7 +165,7 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   std::optional<CheckpointWriter> writer;
   std::vector<ColumnId> todo;
   if (root) {
-    if (std::filesystem::exists(ckpt)) {
+    if (std::filesystem::exists(std::filesystem::symlink_status(ckpt))) {
       if (!o.resume)
         throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
       const CheckpointContents contents = read_checkpoint(ckpt, header);
@@ -165,6 +175,11 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
         restored_bad += count_non_converged(c);
         done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
       }
+      if (contents.corrupt_records > 0 && !o.quiet)
+        std::fprintf(stderr,
+                     "tabulate: skipped %zu corrupt record(s) in the middle of %s (checksum mismatch); kept the %zu "
+                     "intact ones, their columns are solved again\n",
+                     contents.corrupt_records, ckpt.c_str(), contents.records.size());
       if (contents.dropped_torn_frame && !o.quiet)
         std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
       writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));

@@ -239,6 +239,7 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
   {  // the first two columns of the first segment, as a run killed after them left them
     const Segment& first = segments.at(0);
     ASSERT_GE(first.theta_indices.size(), 2u);
+    std::filesystem::remove(checkpoint_path(o.out_path));  // create() never replaces a checkpoint
     CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
     ColumnSolver solver(job.model.config, first.muscle,
                         solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
