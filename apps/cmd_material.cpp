@@ -46,9 +46,15 @@ double parse_unit_interval(const std::string& text, const char* option) {
   return v;
 }
 
+// The law's domain for this command (docs/material.md): beyond it the passive term's L^c4
+// overflows and the stress is inf - inf; muscles live well inside [0.5, 2].
+constexpr double kMinStretch = 0.05, kMaxStretch = 10.0;
+
 double parse_stretch_value(const std::string& text, const char* what) {
   const double v = parse_number(text, what);
   if (v <= 0.0) throw elbow::InputError(std::string(what) + ": stretch must be > 0 (got " + text + ")");
+  if (v < kMinStretch || v > kMaxStretch)
+    throw elbow::InputError(std::string(what) + ": stretch must be in [0.05, 10], the law's domain (got " + text + ")");
   return v;
 }
 

@@ -177,7 +177,7 @@ void run_batch(const CsvTable& csv, bool as_json, Solve&& solve) {
 }
 
 void register_import(CLI::App& app) {
-  auto* cmd = app.add_subcommand("import-table", "convert a paper-style force CSV into a schema-v1 table");
+  auto* cmd = app.add_subcommand("import-table", "convert a paper-style force CSV into a force table (schema v2)");
   auto csv = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   cmd->add_option("--csv", *csv, "CSV with columns muscle, alpha, theta_deg, force_N")->required();

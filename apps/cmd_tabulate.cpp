@@ -23,7 +23,8 @@ void register_tabulate_command(CLI::App& app) {
                 "also solve every point without contact: force_no_contact_N, converged_no_contact (paper Fig. 10)");
   cmd->add_flag("--no-contact-fields", opt->no_contact_fields,
                 "also store the fibre stretch of the solves without contact (implies --no-contact)");
-  cmd->add_option("--threads", opt->threads, "worker threads per process (default: one per core, 1 under MPI)");
+  cmd->add_option("--threads", opt->threads, "worker threads per process (default: one per core, 1 under MPI)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_flag("--resume", opt->resume, "continue from the checkpoint of an interrupted run");
   cmd->add_flag("--only-changed", opt->only_changed, "recompute only muscles whose parameters differ from --from");
   cmd->add_option("--from", opt->from_path, "old table for --only-changed");

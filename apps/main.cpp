@@ -7,6 +7,20 @@
 #include "apps/commands.hpp"
 #include "fe_core/errors.hpp"
 
+namespace {
+
+// Applied to every option of every command, so no option can forget it: an empty value
+// ("--alpha-b ''", "--table ''") would otherwise parse as 0 or fall back to a default.
+void reject_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& value) { return value.empty() ? std::string("empty value") : std::string(); }, "");
+  for (CLI::Option* opt : app.get_options())
+    if (opt->get_type_size_min() > 0) opt->check(non_empty);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) reject_empty_values(*sub);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   // UMFPACK allocates and frees its numeric factors (tens of MB) at every factorisation.
   // Above glibc's mmap threshold each one is fresh zeroed pages; kept in the heap they are
@@ -22,6 +36,8 @@ int main(int argc, char** argv) {
   mallopt(M_TOP_PAD, 64 << 20);
   CLI::App app{"elbow: continuum-mechanical elbow simulator (biceps/triceps FE, force tables, equilibrium)"};
   app.require_subcommand(1);
+  // Flags take no value: "--json=2" is an error, not "true" (inherited by every subcommand).
+  app.option_defaults()->disable_flag_override();
   elbow::app::register_material_command(app);
   elbow::app::register_block_command(app);
   elbow::app::register_equilibrium_commands(app);
@@ -30,6 +46,7 @@ int main(int argc, char** argv) {
   elbow::app::register_calibrate_command(app);
   elbow::app::register_tabulate_command(app);
   elbow::app::register_compare_command(app);
+  reject_empty_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

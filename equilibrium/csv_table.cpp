@@ -1,6 +1,7 @@
 #include "equilibrium/csv_table.hpp"
 
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 
 #include "fe_core/errors.hpp"
@@ -29,6 +30,9 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 CsvTable CsvTable::read(const std::string& path) {
+  // A device or FIFO (/dev/zero) would be read without end.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file (or missing)");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open CSV file");
   CsvTable t;
@@ -37,10 +41,17 @@ CsvTable CsvTable::read(const std::string& path) {
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
+    // Spreadsheet programs start UTF-8 files with a byte-order mark; it is not part of the header.
+    if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string s = trim(line);
     if (s.empty() || s[0] == '#') continue;
     auto fields = split(s);
     if (t.header_.empty()) {
+      for (std::size_t i = 0; i < fields.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+          if (fields[i] == fields[j])
+            throw InputError(path + ":" + std::to_string(n) + ": column \"" + fields[i] +
+                             "\" appears twice in the header");
       t.header_ = std::move(fields);
       continue;
     }

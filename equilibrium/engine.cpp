@@ -36,7 +36,10 @@ void require_angle(double v, const char* name) {
 }
 
 void require_tolerance(const SolveOptions& o) {
-  if (!(o.tol_Nmm > 0.0) || !std::isfinite(o.tol_Nmm)) throw InputError("tol = " + fmt(o.tol_Nmm) + " must be > 0");
+  // Above 1e3 N*mm (a few N at the hand) any starting angle would pass as an equilibrium.
+  constexpr double kMaxTol_Nmm = 1e3;
+  if (!(o.tol_Nmm > 0.0) || !(o.tol_Nmm <= kMaxTol_Nmm))
+    throw InputError("tol = " + fmt(o.tol_Nmm) + " N*mm must be in (0, 1000]");
   if (o.max_iterations < 1) throw InputError("max_iterations must be >= 1");
   if (o.first_slope) {
     if (o.method != Method::secant) throw InputError("a first slope is for the secant method only");

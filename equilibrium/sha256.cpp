@@ -1,5 +1,6 @@
 #include "equilibrium/sha256.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -25,6 +26,9 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 std::string sha256_file_hex(const std::string& path) {
+  // A directory reads as empty and a device (/dev/zero) never ends: neither has a hash.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file (or missing)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read file");
   std::ostringstream ss;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "equilibrium/sha256.hpp"
+#include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/attachment_lever_arms.hpp"
 #include "tabulate/line_of_action.hpp"
@@ -117,6 +119,8 @@ class Section {
       if (a[k] != std::floor(a[k])) fail(key, "expected whole numbers of elements");
       c[k] = int(a[k]);
     }
+    if (c[0] * c[1] * c[2] > eq::kMaxMuscleElements)
+      fail(key, "more than " + std::to_string(eq::kMaxMuscleElements) + " elements per muscle");
     return c;
   }
 
@@ -378,6 +382,12 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
 }
 
 std::string read_model_file(const std::string& path) {
+  // A directory, a device (/dev/zero) or a huge file is never a model: refuse before reading.
+  constexpr std::uintmax_t kMaxModelFileBytes = 1 << 20;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file (or missing)");
+  if (std::filesystem::file_size(path, ec) > kMaxModelFileBytes)
+    throw InputError(path + ": model file is larger than 1 MB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read model file");
   std::ostringstream ss;
