@@ -26,3 +26,5 @@ if(ELBOW_BUILD_BENCHMARKS)
     target_compile_definitions(${name} PRIVATE ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
 endif()
+
+add_subdirectory(fuzz)
