@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "equilibrium/output_file.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/calibration.hpp"
@@ -57,7 +58,8 @@ void run_per_muscle(std::size_t n, const std::function<void(std::size_t)>& work)
 // Writes text over the model file through a temporary: the model file is replaced only after
 // the whole text is flushed and closed without error (never a half-written model).
 void replace_model_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
+  eq::check_output_path(path);  // a symlinked model is not replaced by a copy
+  const std::string tmp = eq::temporary_path(path);
   std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -69,12 +71,7 @@ void replace_model_file(const std::string& path, const std::string& text) {
       throw InputError("calibrate: cannot write " + tmp + "; " + path + " left unchanged");
     }
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw InputError("calibrate: cannot replace " + path + " (" + ec.message() + "); left unchanged");
-  }
+  eq::commit_temporary(tmp, path);
 }
 
 // --lever-arms: fits each muscle's line of action; --write puts them into the model file.

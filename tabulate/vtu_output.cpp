@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "equilibrium/output_file.hpp"
 #include "fe_core/contact.hpp"
 #include "fe_core/errors.hpp"
 
@@ -40,7 +41,8 @@ int vtk_to_hex27(int k) { return vtk_ijk[k][0] + 3 * vtk_ijk[k][1] + 9 * vtk_ijk
 void write_vtu(const std::string& path, const fe::StaticSolver& solver, const VtuFields& fields) {
   const fe::Mesh& mesh = solver.mesh();
   const int n_nodes = mesh.n_nodes(), n_el = mesh.n_elements();
-  const std::string tmp = path + ".tmp";
+  eq::check_output_path(path);  // never replace a symlink, device or directory
+  const std::string tmp = eq::temporary_path(path);
   std::ofstream out(tmp);
   if (!out) throw InputError(path + ": cannot write VTU file");
   out.precision(std::numeric_limits<double>::max_digits10);
@@ -103,7 +105,7 @@ void write_vtu(const std::string& path, const fe::StaticSolver& solver, const Vt
   out << "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   out.close();
   if (!out) throw InputError(path + ": writing the VTU file failed");
-  std::filesystem::rename(tmp, path);
+  eq::commit_temporary(tmp, path);
 }
 
 }  // namespace elbow::model

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fe_core/errors.hpp"
 #include "fe_core/hex27.hpp"
 #include "tabulate/vtu_output.hpp"
 
@@ -49,6 +50,25 @@ TEST(Vtu, FileHasPointsCellsAndFields) {
   EXPECT_NE(text.find("Name=\"gamma_ST\""), std::string::npos);
   const std::size_t types_at = text.find("Name=\"types\" format=\"ascii\">\n29\n29\n</DataArray>");
   EXPECT_NE(types_at, std::string::npos);  // both cells are VTK_TRIQUADRATIC_HEXAHEDRON
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp-" + std::to_string(::getpid())));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Vtu, RefusesToReplaceASymlinkOrDirectory) {
+  fe::Mesh mesh = fe::box_mesh(fe::Vec3(2, 2, 4), {1, 1, 2});
+  const fe::StaticSolver solver(mesh, {{mesh.face_nodes(fe::GridFace::zeta_min)}},
+                                fe::MuscleLaw(fe::MuscleParams::biceps(), 0.0));
+  const auto dir = std::filesystem::temp_directory_path() / ("elbow_vtu_link_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "a_directory.vtu");
+  const std::string target = (dir / "target.txt").string(), link = (dir / "link.vtu").string();
+  std::ofstream(target) << "keep";
+  std::filesystem::create_symlink(target, link);
+  EXPECT_THROW(model::write_vtu(link, solver, {}), InputError);
+  EXPECT_THROW(model::write_vtu((dir / "a_directory.vtu").string(), solver, {}), InputError);
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  std::ifstream in(target);
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "keep");
   std::filesystem::remove_all(dir);
 }
