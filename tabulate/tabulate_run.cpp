@@ -25,10 +25,6 @@ TabulationJob make_job(const TabulateOptions& o) {
   job.model = load_model_config(o.model_path.empty() ? default_model_path() : o.model_path);
   job.theta_deg = parse_axis(o.theta, "--theta");
   job.alpha = parse_axis(o.alpha, "--alpha");
-  for (const auto& [axis, name] : {std::pair{&job.theta_deg, "--theta"}, std::pair{&job.alpha, "--alpha"}})
-    if (axis->size() > eq::kMaxAxisLength)
-      throw InputError(std::string(name) + ": " + std::to_string(axis->size()) + " values, more than the cap of " +
-                       std::to_string(eq::kMaxAxisLength) + " (docs/tabulate.md)");
   try {
     for (double t : job.theta_deg) check_state_input(t, 0.0);
   } catch (const InputError& e) {

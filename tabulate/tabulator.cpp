@@ -343,11 +343,16 @@ std::vector<double> parse_axis(const std::string& text, const std::string& what)
     const double a = number(parts[0]), b = number(parts[1]), step = number(parts[2]);
     if (!(step > 0.0) || b < a) throw InputError(what + ": need start <= stop and step > 0 in \"" + text + "\"");
     const double count = std::floor((b - a) / step + 1e-9);
-    if (count > 1e6) throw InputError(what + ": too many values in \"" + text + "\"");
+    if (count + 1 > double(eq::kMaxAxisLength))
+      throw InputError(what + ": more than the cap of " + std::to_string(eq::kMaxAxisLength) + " values in \"" + text +
+                       "\" (docs/tabulate.md)");
     for (int i = 0; i <= int(count); ++i) v.push_back(round_12_digits(a + i * step));
   } else {
     std::stringstream ss(text);
     for (std::string p; std::getline(ss, p, ',');) v.push_back(number(p));
+    if (v.size() > eq::kMaxAxisLength)
+      throw InputError(what + ": " + std::to_string(v.size()) + " values, more than the cap of " +
+                       std::to_string(eq::kMaxAxisLength) + " (docs/tabulate.md)");
   }
   if (v.size() < 2) throw InputError(what + ": needs at least 2 values, got \"" + text + "\"");
   for (std::size_t i = 1; i < v.size(); ++i)

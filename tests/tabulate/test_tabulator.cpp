@@ -310,6 +310,21 @@ TEST(TabulatorAxis, ParsesRangesAndLists) {
   EXPECT_THROW(parse_axis("0:x:1", "a"), elbow::InputError);
 }
 
+TEST(TabulatorAxis, RefusesAxesOverTheCap) {
+  const std::size_t cap = elbow::eq::kMaxAxisLength;
+  EXPECT_EQ(parse_axis("0:" + std::to_string(cap - 1) + ":1", "t").size(), cap);
+  EXPECT_THROW(parse_axis("0:" + std::to_string(cap) + ":1", "t"), elbow::InputError);
+  EXPECT_THROW(parse_axis("0:1e6:1e-6", "t"), elbow::InputError);  // 10^12 values, refused before any is made
+  std::string list = "0";
+  for (std::size_t i = 1; i <= cap; ++i) list += "," + std::to_string(i);  // cap + 1 values
+  try {
+    parse_axis(list, "--alpha");
+    ADD_FAILURE() << "a list over the cap was accepted";
+  } catch (const elbow::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the cap of 2001"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
   const LoadedModel model = load_model_config(model_);
   const Eigen::VectorXd reference = solve_reference_state(model.config, "biceps");
