@@ -2,13 +2,7 @@
 #include "equilibrium/table_file.hpp"
 
 #include <hdf5.h>
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -21,6 +15,7 @@
 #include <string_view>
 #include <utility>
 
+#include "equilibrium/isolated_call.hpp"
 #include "equilibrium/output_file.hpp"
 #include "fe_core/errors.hpp"
 
@@ -479,75 +474,34 @@ bool take_u64(const std::string& in, std::size_t& pos, std::uint64_t& n) {
   return true;
 }
 
-// Reads everything from fd until EOF or the deadline; false on timeout.
-bool read_until_eof(int fd, std::string& out, std::chrono::steady_clock::time_point deadline) {
-  char buf[65536];
-  while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) return false;
-    pollfd p{fd, POLLIN, 0};
-    const int rc = ::poll(&p, 1, int(left.count()));
-    if (rc < 0 && errno == EINTR) continue;
-    if (rc <= 0) return false;
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return true;
-    out.append(buf, std::size_t(n));
-  }
-}
-
 // libhdf5 1.10 looks variable-length strings up in the global heap by an index it does not
 // bound-check (H5HG_read), so one flipped bit in a schema-v1 file crashed the reader. Those
 // strings are therefore read in a child process: a crash or a hang there (10 s) is a refused
 // file, not a dead program. The parent has no HDF5 handle open on the file while it forks.
 AttrResults read_string_attrs_isolated(const std::string& path) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) fail(path, std::string("cannot create a pipe: ") + std::strerror(errno));
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    fail(path, std::string("cannot fork to read the string attributes: ") + std::strerror(errno));
+  IsolatedResult child;
+  try {
+    child = call_isolated(
+        [&] {
+          Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+          if (!file.ok()) throw InputError(path + ": cannot open HDF5 file");
+          std::string out;
+          for (const AttrResult& r : read_string_attrs_here(file.get(), path)) {
+            out.push_back(r.ok ? 1 : 0);
+            append_u64(out, r.text.size());
+            out += r.text;
+          }
+          return out;
+        },
+        std::chrono::seconds(10));
+  } catch (const InputError& e) {
+    fail(path, std::string("cannot read the string attributes in a child process: ") + e.what());
   }
-  if (pid == 0) {
-    ::close(fds[0]);
-    // A crash here is expected on a damaged file: no core file, and glibc's or libhdf5's
-    // messages do not reach the user (the parent reports the refusal in one line).
-    const rlimit no_core{0, 0};
-    ::setrlimit(RLIMIT_CORE, &no_core);
-    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) ::dup2(null, STDERR_FILENO);
-    int code = 0;
-    try {
-      std::string out;
-      Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-      if (!file.ok()) ::_exit(5);
-      for (const AttrResult& r : read_string_attrs_here(file.get(), path)) {
-        out.push_back(r.ok ? 1 : 0);
-        append_u64(out, r.text.size());
-        out += r.text;
-      }
-      for (std::size_t done = 0; done < out.size();) {
-        const ssize_t n = ::write(fds[1], out.data() + done, out.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) ::_exit(6);
-        done += std::size_t(n);
-      }
-    } catch (...) {
-      code = 4;
-    }
-    ::_exit(code);
-  }
-  ::close(fds[1]);
-  std::string bytes;
-  const bool finished = read_until_eof(fds[0], bytes, std::chrono::steady_clock::now() + std::chrono::seconds(10));
-  ::close(fds[0]);
-  if (!finished) ::kill(pid, SIGKILL);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!finished) fail(path, "reading its string attributes did not finish within 10 s (corrupt file)");
-  if (WIFSIGNALED(status) || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+  if (child.status == IsolatedStatus::timed_out)
+    fail(path, "reading its string attributes did not finish within 10 s (corrupt file)");
+  if (child.status == IsolatedStatus::failed)
     fail(path, "its variable-length string attributes are corrupt (libhdf5 failed reading them)");
+  const std::string& bytes = child.bytes;
   AttrResults out;
   std::size_t pos = 0;
   for (AttrResult& r : out) {

@@ -8,6 +8,7 @@ set(sanitized_sources
   ${PROJECT_SOURCE_DIR}/equilibrium/csv_table.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/paper_import.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/table_file.cpp
+  ${PROJECT_SOURCE_DIR}/equilibrium/isolated_call.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/output_file.cpp
   ${PROJECT_SOURCE_DIR}/tabulate/checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/tabulate/model_config.cpp)
