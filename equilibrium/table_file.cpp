@@ -306,7 +306,11 @@ class TableReader {
       fail(label_, path + " declares " + std::to_string(n_elements) + " elements, outside [1, " +
                        std::to_string(kMaxMuscleElements) + "]");
     expect_dims(d, {n_theta, n_alpha, n_elements, 27}, path);
-    out.resize(n_theta * n_alpha * n_elements * 27);
+    const std::size_t n_values = n_theta * n_alpha * n_elements * 27;
+    if (n_values > kMaxFibreValues)
+      fail(label_, path + " declares " + std::to_string(n_values) + " values, more than the cap of " +
+                       std::to_string(kMaxFibreValues));
+    out.resize(n_values);
     read(d, H5T_NATIVE_FLOAT, out.data(), path);
     return int(n_elements);
   }
@@ -558,7 +562,10 @@ class Writer {
                std::vector<hsize_t> chunk = {}, bool compress = false) {
     if (!wanted(path)) return;
     const bool huge = path == options_.huge_dataset;
-    if (huge) {
+    if (huge && dims.size() == 4) {
+      dims[2] = hsize_t(kMaxMuscleElements);
+      chunk = {1, 1, 1, 27};
+    } else if (huge) {
       dims.assign(dims.size(), dims.size() == 1 ? hsize_t(1) << 40 : hsize_t(1) << 20);
       chunk.assign(dims.size(), 1);
     }

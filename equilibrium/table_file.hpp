@@ -27,6 +27,9 @@ inline constexpr std::size_t kMaxAxisLength = 2001;
 // Elements of one muscle mesh: the model refuses finer meshes (a [15, 15, 64] mesh needs
 // gigabytes per solve) and a table's fibre fields may not declare more.
 inline constexpr int kMaxMuscleElements = 2048;
+// Values of one fibre field, n_theta * n_alpha * n_elements * 27: 2^27 float32 = 512 MB (the
+// shipped grid with fields holds 6 million), so the two caps above cannot multiply into more.
+inline constexpr std::size_t kMaxFibreValues = std::size_t(1) << 27;
 // Domain rules (MODEL.md §9) every table must satisfy, whatever its version.
 inline constexpr double kMaxTableTheta_deg = 180.0;
 inline constexpr double kMaxLeverArm_mm = 200.0;
@@ -92,7 +95,8 @@ struct TableWriteOptions {
   double schema_version_as_float = 0.0;    // nonzero: /@schema_version written as this float64
   bool fixed_length_ascii = false;         // fixed-length strings in the ASCII character set (h5py's bytes)
   bool converged_as_float = false;         // /<muscle>/converged as float64 (reader must refuse)
-  std::string huge_dataset;                // HDF5 path declared 2^20 x 2^20 (chunks never written)
+  std::string huge_dataset;                // HDF5 path declared huge, chunks never written: 2^40 entries
+                                           // (1-D), 2^20 x 2^20 (2-D), kMaxMuscleElements elements (fibre)
   std::vector<std::string> omit_datasets;  // HDF5 paths to leave out, e.g. "/triceps/converged"
   std::vector<std::string> omit_attributes;  // "<object>@<name>" to leave out, e.g. "/lever_arms@source"
   bool array_attributes = false;           // true: every attribute as a 2-element array (reader must refuse)

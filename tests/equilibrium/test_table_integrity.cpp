@@ -247,6 +247,22 @@ TEST(TableIntegrity, FibreFieldsOverTheElementCapAreRefused) {
   expect_rejected(write_bad("fibre_cap.h5", t), "/biceps/fibre_stretch declares 2049 elements, outside [1, 2048]");
 }
 
+// Grid and element count each within their caps, their product not: refused before allocating.
+TEST(TableIntegrity, FibreFieldsOverTheValueCapAreRefused) {
+  ForceTable t = small_table();
+  t.theta_deg.resize(kMaxAxisLength);
+  for (std::size_t i = 0; i < t.theta_deg.size(); ++i) t.theta_deg[i] = 180.0 * double(i) / double(kMaxAxisLength);
+  for (MuscleTable* m : {&t.biceps, &t.triceps}) {
+    m->force_N = RowMatrixXd::Constant(Eigen::Index(kMaxAxisLength), 2, 10.0);
+    m->converged = RowMatrixXu8::Constant(Eigen::Index(kMaxAxisLength), 2, 1);
+  }
+  t.biceps.n_elements = 1;
+  t.biceps.fibre_stretch.assign(kMaxAxisLength * 2 * 27, 1.0f);
+  TableWriteOptions o;
+  o.huge_dataset = "/biceps/fibre_stretch";  // declared [2001, 2, 2048, 27]: 221 million values
+  expect_rejected(write_bad("fibre_values.h5", t, o), "/biceps/fibre_stretch declares 221294592 values, more than the cap");
+}
+
 // libhdf5 1.10 crashed (SIGSEGV in H5HG_read) on schema-v1 files whose global heap, where the
 // variable-length strings live, was damaged. Every byte of the heap is overwritten in turn:
 // each file must be read correctly or refused, and the test process must survive.
