@@ -7,6 +7,8 @@
 #include <optional>
 #include <thread>
 
+#include "equilibrium/output_file.hpp"
+#include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/lever_arm_fit.hpp"
@@ -143,6 +145,10 @@ std::vector<ColumnId> decode_ids(const std::string& s) {
 // collects the others' columns as they finish.
 TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   if (o.out_path.empty()) throw InputError("--out is required");
+  if (o.threads < 0) throw InputError("--threads must be >= 1");
+  // Before any solve: a run of hours must not end on an output it may not replace.
+  eq::check_output_path(o.out_path);
+  eq::check_output_path(checkpoint_path(o.out_path));
   const bool root = ranks.is_root();
   if (!root) o.quiet = true;
   TabulationJob job = make_job(o);
@@ -155,7 +161,7 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   std::optional<CheckpointWriter> writer;
   std::vector<ColumnId> todo;
   if (root) {
-    if (std::filesystem::exists(ckpt)) {
+    if (std::filesystem::exists(std::filesystem::symlink_status(ckpt))) {
       if (!o.resume)
         throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
       const CheckpointContents contents = read_checkpoint(ckpt, header);
@@ -165,6 +171,11 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
         restored_bad += count_non_converged(c);
         done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
       }
+      if (contents.corrupt_records > 0 && !o.quiet)
+        std::fprintf(stderr,
+                     "tabulate: skipped %zu corrupt record(s) in the middle of %s (checksum mismatch); kept the %zu "
+                     "intact ones, their columns are solved again\n",
+                     contents.corrupt_records, ckpt.c_str(), contents.records.size());
       if (contents.dropped_torn_frame && !o.quiet)
         std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
       writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));

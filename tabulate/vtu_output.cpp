@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "equilibrium/output_file.hpp"
 #include "fe_core/contact.hpp"
 #include "fe_core/errors.hpp"
 
@@ -46,7 +47,8 @@ void write_vtu_file(const std::string& path, const fe::Mesh& mesh, Position node
     if (c.values.size() != std::size_t(n_el))
       throw InputError(path + ": cell field " + c.name + " has " + std::to_string(c.values.size()) + " values for " +
                        std::to_string(n_el) + " cells");
-  const std::string tmp = path + ".tmp";
+  eq::check_output_path(path);  // never replace a symlink, device or directory
+  const std::string tmp = eq::temporary_path(path);
   std::ofstream out(tmp);
   if (!out) throw InputError(path + ": cannot write VTU file");
   out.precision(std::numeric_limits<double>::max_digits10);
@@ -110,7 +112,7 @@ void write_vtu_file(const std::string& path, const fe::Mesh& mesh, Position node
   out << "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   out.close();
   if (!out) throw InputError(path + ": writing the VTU file failed");
-  std::filesystem::rename(tmp, path);
+  eq::commit_temporary(tmp, path);
 }
 
 }  // namespace

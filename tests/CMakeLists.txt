@@ -55,3 +55,4 @@ add_test(NAME service_page_browser
          COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs $<TARGET_FILE:elbow>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/paper_force_tables.csv ${CMAKE_BINARY_DIR}/service_page.png)
 set_tests_properties(service_page_browser PROPERTIES TIMEOUT 120)
+add_subdirectory(fuzz)

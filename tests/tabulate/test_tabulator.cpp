@@ -239,6 +239,7 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
   {  // the first two columns of the first segment, as a run killed after them left them
     const Segment& first = segments.at(0);
     ASSERT_GE(first.theta_indices.size(), 2u);
+    std::filesystem::remove(checkpoint_path(o.out_path));  // create() never replaces a checkpoint
     CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
     ColumnSolver solver(job.model.config, first.muscle,
                         solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
@@ -307,6 +308,21 @@ TEST(TabulatorAxis, ParsesRangesAndLists) {
   EXPECT_THROW(parse_axis("1,0", "a"), elbow::InputError);
   EXPECT_THROW(parse_axis("5", "a"), elbow::InputError);
   EXPECT_THROW(parse_axis("0:x:1", "a"), elbow::InputError);
+}
+
+TEST(TabulatorAxis, RefusesAxesOverTheCap) {
+  const std::size_t cap = elbow::eq::kMaxAxisLength;
+  EXPECT_EQ(parse_axis("0:" + std::to_string(cap - 1) + ":1", "t").size(), cap);
+  EXPECT_THROW(parse_axis("0:" + std::to_string(cap) + ":1", "t"), elbow::InputError);
+  EXPECT_THROW(parse_axis("0:1e6:1e-6", "t"), elbow::InputError);  // 10^12 values, refused before any is made
+  std::string list = "0";
+  for (std::size_t i = 1; i <= cap; ++i) list += "," + std::to_string(i);  // cap + 1 values
+  try {
+    parse_axis(list, "--alpha");
+    ADD_FAILURE() << "a list over the cap was accepted";
+  } catch (const elbow::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the cap of 2001"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
