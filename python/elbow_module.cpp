@@ -127,6 +127,8 @@ const SolveKeyword kSolveKeywords[] = {
      [](SolveOptions& o, py::handle v) { o.history = cast_keyword<bool>(v, "history", "a bool"); }},
     {"allow_untrusted", "answer from untrusted table data, marked trusted=False; default False",
      [](SolveOptions& o, py::handle v) { o.allow_untrusted = cast_keyword<bool>(v, "allow_untrusted", "a bool"); }},
+    {"moment", "\"lever-arm\" (default, the paper's B l_B + T l_T + F l_F) | \"continuum\" (the FE model's hinge moments)",
+     [](SolveOptions& o, py::handle v) { o.moment = eq::parse_moment_mode(cast_keyword<std::string>(v, "moment", "a str")); }},
 };
 
 std::string keywords_doc() {
@@ -412,6 +414,10 @@ const DoubleColumn kLeverColumns[] = {  // lever_arms_mm.{biceps, triceps, force
     {"triceps", &Answer::triceps_lever_mm},
     {"force", &Answer::force_lever_mm},
 };
+const DoubleColumn kMuscleMomentColumns[] = {  // muscle_moments_Nmm.{biceps, triceps}
+    {"biceps", &Answer::biceps_moment_Nmm},
+    {"triceps", &Answer::triceps_moment_Nmm},
+};
 struct IntColumn {
   const char* key;
   int Answer::*field;
@@ -455,6 +461,7 @@ Answer no_answer(const std::string& method, double alpha_b, double alpha_t, doub
   a.theta_deg = a.moment_Nmm = a.slope = a.biceps_force_N = a.triceps_force_N = NAN;
   a.error_estimate = a.error_estimate_moment_Nmm = a.wall_s = NAN;
   a.biceps_lever_mm = a.triceps_lever_mm = a.force_lever_mm = NAN;
+  a.biceps_moment_Nmm = a.triceps_moment_Nmm = NAN;
   a.alpha_b = alpha_b, a.alpha_t = alpha_t, a.force_N = force_N;
   return a;
 }
@@ -468,17 +475,19 @@ py::dict Engine::forward_batch(const py::object& alpha_b, const py::object& alph
   const Broadcast in = broadcast_real({{"alpha_b", alpha_b}, {"alpha_t", alpha_t}, {"force_N", force_N}});
   const std::size_t n = in.size;
 
-  std::vector<py::array_t<double>> doubles, levers;
+  std::vector<py::array_t<double>> doubles, levers, moments;
   for (std::size_t c = 0; c < std::size(kDoubleColumns); ++c) doubles.push_back(empty_like_shape<double>(in.shape));
   for (std::size_t c = 0; c < std::size(kLeverColumns); ++c) levers.push_back(empty_like_shape<double>(in.shape));
+  for (std::size_t c = 0; c < std::size(kMuscleMomentColumns); ++c) moments.push_back(empty_like_shape<double>(in.shape));
   std::vector<py::array_t<std::int32_t>> ints;
   for (std::size_t c = 0; c < std::size(kIntColumns); ++c) ints.push_back(empty_like_shape<std::int32_t>(in.shape));
   std::vector<py::array_t<bool>> bools;
   for (std::size_t c = 0; c < std::size(kBoolColumns); ++c) bools.push_back(empty_like_shape<bool>(in.shape));
   std::vector<CodedStrings> strings(std::size(kStringColumns), CodedStrings{{}, std::vector<std::uint8_t>(n)});
-  std::vector<double*> dp, lp;
+  std::vector<double*> dp, lp, mp;
   for (auto& a : doubles) dp.push_back(a.mutable_data());
   for (auto& a : levers) lp.push_back(a.mutable_data());
+  for (auto& a : moments) mp.push_back(a.mutable_data());
   std::vector<std::int32_t*> ip;
   for (auto& a : ints) ip.push_back(a.mutable_data());
   std::vector<bool*> bp;
@@ -506,6 +515,7 @@ py::dict Engine::forward_batch(const py::object& alpha_b, const py::object& alph
       }
       for (std::size_t c = 0; c < dp.size(); ++c) dp[c][i] = a.*kDoubleColumns[c].field;
       for (std::size_t c = 0; c < lp.size(); ++c) lp[c][i] = a.*kLeverColumns[c].field;
+      for (std::size_t c = 0; c < mp.size(); ++c) mp[c][i] = a.*kMuscleMomentColumns[c].field;
       for (std::size_t c = 0; c < ip.size(); ++c) ip[c][i] = a.*kIntColumns[c].field;
       for (std::size_t c = 0; c < bp.size(); ++c) bp[c][i] = a.*kBoolColumns[c].field;
       for (std::size_t c = 0; c < strings.size(); ++c) strings[c].set(i, a.*kStringColumns[c].field);
@@ -521,6 +531,10 @@ py::dict Engine::forward_batch(const py::object& alpha_b, const py::object& alph
   py::dict lever;
   for (std::size_t c = 0; c < levers.size(); ++c) lever[kLeverColumns[c].key] = levers[c];
   out["lever_arms_mm"] = lever;
+  py::dict muscle_moments;
+  for (std::size_t c = 0; c < moments.size(); ++c) muscle_moments[kMuscleMomentColumns[c].key] = moments[c];
+  out["muscle_moments_Nmm"] = muscle_moments;
+  out["moment"] = CodedStrings{{eq::moment_mode_name(o.moment)}, {}}.to_numpy(in.shape);
 
   const std::string of = " of " + std::to_string(n) + " forward_batch queries";
   if (bad_input) throw InputError(std::to_string(bad_input) + of + " had bad input (first: " + first_bad + ")");

@@ -22,8 +22,10 @@ def queries(n):
 
 def flat(batch, i):
     """Query i of a batch as the dict forward() gives (NumPy scalars as Python values)."""
-    row = {k: v.flat[i].item() for k, v in batch.items() if k != "lever_arms_mm"}
-    row["lever_arms_mm"] = {k: v.flat[i].item() for k, v in batch["lever_arms_mm"].items()}
+    nested = ("lever_arms_mm", "muscle_moments_Nmm")
+    row = {k: v.flat[i].item() for k, v in batch.items() if k not in nested}
+    for key in nested:
+        row[key] = {k: v.flat[i].item() for k, v in batch[key].items()}
     return row
 
 
@@ -39,14 +41,33 @@ def test_each_query_is_forward(engine):
             assert row == one, i
 
 
+def test_continuum_moment_batch_equals_single_queries(engine):
+    # The paper's tables hold no hinge moments: continuum mode is bad input there.
+    with pytest.raises(ValueError):
+        engine.forward_batch(0.8858, 0.29, 44.0, moment="continuum")
+    default = elbow.Engine(elbow.Table.default(), live_fallback=False)
+    ab, at, f = np.array([0.8858, 0.65]), np.array([0.29, 0.29]), np.array([44.0, 44.0])
+    batch = default.forward_batch(ab, at, f, moment="continuum", allow_untrusted=True)
+    assert list(batch["moment"]) == ["continuum", "continuum"]
+    for i in range(len(ab)):
+        one = default.forward(ab[i], at[i], f[i], moment="continuum", allow_untrusted=True).to_dict()
+        row = flat(batch, i)
+        del row["wall_s"], one["wall_s"]
+        assert row == one, i
+        assert one["moment"] == "continuum"
+        lever = default.forward(ab[i], at[i], f[i], allow_untrusted=True)
+        assert lever.moment == "lever-arm" and lever.theta_deg != one["theta_deg"]
+
+
 def test_broadcasting(engine):
     ab = np.linspace(0.2, 1.0, 5)[:, None]
     at = np.array([0.1, 0.29, 0.5])[None, :]
     batch = engine.forward_batch(ab, at, 44.0)
     for k, v in batch.items():
-        if k != "lever_arms_mm":
+        if k not in ("lever_arms_mm", "muscle_moments_Nmm"):
             assert v.shape == (5, 3), k
     assert batch["lever_arms_mm"]["force"].shape == (5, 3)
+    assert batch["muscle_moments_Nmm"]["triceps"].shape == (5, 3)
     assert batch["theta_deg"][4, 1] == engine.forward(1.0, 0.29, 44.0).theta_deg
     np.testing.assert_array_equal(batch["alpha_t"], np.broadcast_to(at, (5, 3)))
     scalar = engine.forward_batch(0.8858, 0.29, 44)

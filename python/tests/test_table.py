@@ -45,7 +45,7 @@ def test_arrays_are_read_only_views_of_the_table(table):
 
 def test_metadata(table):
     attrs = table.attrs
-    assert attrs["schema"] == "elbow-force-table" and attrs["schema_version"] == 1
+    assert attrs["schema"] == "elbow-force-table" and attrs["schema_version"] == 2
     assert attrs["model_sha256"] == table.model_sha256 and len(table.model_sha256) == 64
     assert attrs["lever_arms_source"] == "paper-polynomial"
 

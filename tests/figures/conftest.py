@@ -59,6 +59,9 @@ def field_table(paper_table, tmp_path_factory):
         for k, v in src.attrs.items():
             dst.attrs[k] = v
         dst.attrs["model_config"] = coarse_model_text()
+        # h5py writes variable-length strings and datasets without checksums, which schema
+        # version 2 refuses; version 1 allows both (docs/equilibrium.md, "Table file").
+        dst.attrs["schema_version"] = np.int32(1)
         for g in ("grid", "biceps", "triceps", "lever_arms"):
             src.copy(g, dst)
         n_th = dst["grid/theta_deg"].shape[0]

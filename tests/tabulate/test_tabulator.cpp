@@ -51,7 +51,7 @@ class Tabulator : public ::testing::Test {
     TabulateOptions o;
     o.model_path = model_;
     o.out_path = (dir_ / out).string();
-    o.theta = "55:65:5";  // both sides of θ₀ = 60°: two segments per muscle, so a thread reuses its solver
+    o.theta = "55:65:5";  // one segment per muscle, walked away from its θ_s (140° biceps, 10° triceps)
     o.alpha = "0:0.2:0.1";
     o.threads = threads;
     o.quiet = true;
@@ -102,9 +102,9 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
   EXPECT_EQ(t1.model_sha256, model.sha256);
   EXPECT_EQ(t1.model_config, model.text);
   EXPECT_EQ(t1.lever_arms.source, "paper-polynomial");
-  EXPECT_EQ(t1.biceps.n_elements, 3 * 1 * 8);
+  EXPECT_EQ(t1.biceps.n_elements, 3 * 2 * 8);  // tests/coarse_model_text.hpp
 
-  // Each node equals an ordinary continuation θ₀, α = 0 → (θ, α₀) → (θ, α₁) → … (another path
+  // Each node equals an ordinary continuation θ_s, α = 0 → (θ, α₀) → (θ, α₁) → … (another path
   // than the tabulator's chain at α = 0.2 descending): the same equilibrium to solver precision.
   const std::vector<double> theta{55, 60, 65}, alpha{0, 0.1, 0.2};
   for (int m = 0; m < 2; ++m) {
@@ -243,10 +243,13 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
     CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
     ColumnSolver solver(job.model.config, first.muscle,
                         solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
-    std::vector<bool> wanted(first.theta_indices.size(), false);
-    wanted[0] = wanted[1] = true;
-    solver.solve_segment(first.theta_indices, job.theta_deg, wanted, job.alpha, job.outputs(),
-                         [&](ColumnResult c) { w.append(encode_column(c)); });
+    // A segment emits its columns in walk order once it is solved: the first two reached the
+    // checkpoint before the kill.
+    const std::vector<bool> wanted(first.theta_indices.size(), true);
+    int emitted = 0;
+    solver.solve_segment(first.theta_indices, job.theta_deg, wanted, job.alpha, job.outputs(), [&](ColumnResult c) {
+      if (emitted++ < 2) w.append(encode_column(c));
+    });
   }
   std::ofstream(checkpoint_path(o.out_path), std::ios::binary | std::ios::app) << "\x05\x00\x00";
   const TabulateSummary s = run_tabulation(resume);
@@ -478,10 +481,10 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
 TEST_F(Tabulator, GrantedPoolSolvesOnlyTheGrantedSegmentsWithTheSameBits) {
   TabulationJob job;
   job.model = load_model_config(model_);
-  job.theta_deg = parse_axis("55:65:5", "theta");
+  job.theta_deg = parse_axis("135:145:5", "theta");
   job.alpha = parse_axis("0:0.2:0.1", "alpha");
   const std::vector<SegmentWork> plan = plan_segments(job, job_columns(job));
-  ASSERT_EQ(plan.size(), 4u);  // each muscle: θ ≥ θ₀ and θ < θ₀
+  ASSERT_EQ(plan.size(), 3u);  // biceps: θ ≥ θ_s = 140° and below it; triceps: all above its θ_s
 
   const auto drain = [](ColumnPool& pool, std::map<ColumnId, std::string>& out) {
     for (int guard = 0; guard < 100000 && !pool.all_collected(); ++guard)
@@ -496,7 +499,7 @@ TEST_F(Tabulator, GrantedPoolSolvesOnlyTheGrantedSegmentsWithTheSameBits) {
   ASSERT_EQ(every.size(), 2u * 3u);
 
   std::map<ColumnId, std::string> granted;
-  const std::vector<std::size_t> order{3, 0, 2};  // segment 1 is never granted
+  const std::vector<std::size_t> order{2, 0};  // segment 1 is never granted
   {
     ColumnPool pool(job, plan, 2, ColumnPool::Dealing::granted);
     for (int guard = 0; guard < 2000 && !pool.wants_work(); ++guard) std::this_thread::sleep_for(std::chrono::milliseconds(5));
