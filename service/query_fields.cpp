@@ -49,6 +49,8 @@ const Field kFields[] = {
     {"theta1", Kind::number, kStart, 0, eq::kThetaMin_deg, eq::kThetaMax_deg,
      [](QueryValues& v, const json& j) { v.options.theta1_deg = j.get<double>(); }},
     {"alpha1", Kind::number, kStart, 0, 0, 1, [](QueryValues& v, const json& j) { v.options.alpha1 = j.get<double>(); }},
+    {"moment", Kind::string, kSolve, 0, 0, 0,
+     [](QueryValues& v, const json& j) { v.options.moment = eq::parse_moment_mode(j.get<std::string>()); }},
     {"max_iterations", Kind::integer, kSolve, 0, 1, 1e6,
      [](QueryValues& v, const json& j) { v.options.max_iterations = j.get<int>(); }},
     {"history", Kind::boolean, kSolve, 0, 0, 0, [](QueryValues& v, const json& j) { v.options.history = j.get<bool>(); }},

@@ -225,6 +225,24 @@ TEST(ServiceEndpoints, ForwardInverseStateAreTheClis) {
   }
 }
 
+// The engine's moment balance is a request key like the CLI's --moment: the paper's tables hold
+// no hinge moments, so the continuum balance is bad input there, and an unknown name names the key.
+TEST(ServiceEndpoints, MomentBalanceIsARequestKey) {
+  const json q = {{"alpha_b", 0.8858}, {"alpha_t", 0.29}, {"force_N", 44}};
+  json lever = q;
+  lever["moment"] = "lever-arm";
+  const HttpResponse r = client().post("/v1/forward", lever.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(body_of(r)["moment"], "lever-arm");
+  EXPECT_EQ(body_of(r)["theta_deg"], body_of(client().post("/v1/forward", q.dump()))["theta_deg"]);
+  json continuum = q;
+  continuum["moment"] = "continuum";
+  expect_error(client().post("/v1/forward", continuum.dump()), 400);
+  json unknown = q;
+  unknown["moment"] = "sideways";
+  expect_error(client().post("/v1/forward", unknown.dump()), 400, "moment");
+}
+
 TEST(ServiceEndpoints, BadInputIs400NamingTheField) {
   const std::string fwd = "/v1/forward";
   expect_error(client().post(fwd, "{\"alpha_b\": 0.5,"), 400);
