@@ -36,7 +36,7 @@ DPI = 150
 # Height (in) of each figure; the width is always PAGE_WIDTH_IN.
 HEIGHT_IN = {"fig4_lever_arms": 2.8, "fig6_forces": 6.0, "fig7_max_force_angle": 2.8,
              "fig8_moments": 2.8, "fig9_contact_share": 2.8, "fig10_fibre_stretch_change": 4.2,
-             "fig12_series": 4.5}
+             "fig12_series": 4.5, "effective_lever_arms": 2.8}
 PAPER_ALPHA_TOL = 0.005  # the paper's triceps column 0.198 is the column 0.2 (MODEL.md §8 file note)
 
 
@@ -75,6 +75,8 @@ def _read_groups(f, path):
         d = {"alpha": g["alpha"][()], "converged": ok, "force_N": np.where(ok, g["force_N"][()], np.nan)}
         if "contact_force_N" in g:
             d["contact_force_N"] = np.where(ok, g["contact_force_N"][()], np.nan)
+        if "hinge_moment_Nmm" in g:
+            d["hinge_moment_Nmm"] = np.where(ok, g["hinge_moment_Nmm"][()], np.nan)
         if "fibre_stretch" in g and "fibre_stretch_no_contact" in g:
             d["fibre_fields"] = tuple(np.asarray(g[k][()], dtype=np.float64)
                                       for k in ("fibre_stretch", "fibre_stretch_no_contact"))
@@ -369,6 +371,32 @@ def fig9_contact_share(table, out, fmt):
     return save(fig, "fig9_contact_share", ["muscle", "alpha", "theta_deg", "contact_share_percent"], rows, out, fmt)
 
 
+def effective_lever_arm_mm(d):
+    """The continuum moment's arm M/F (mm, docs/equilibrium.md); NaN where the force is below 1 N."""
+    f = d["force_N"]
+    return np.where(f >= 1.0, d["hinge_moment_Nmm"] / np.where(f >= 1.0, f, 1.0), np.nan)
+
+
+def effective_lever_arms(table, out, fmt):
+    """M/F from the stored hinge moments per α, beside the table's lever arms (dashed)."""
+    if any("hinge_moment_Nmm" not in table[m] for m in MUSCLES):
+        return skip("effective_lever_arms", "the table has no hinge_moment_Nmm")
+    fig, ax = new_figure("effective_lever_arms", 1, 2)
+    la = table["lever_arms"]
+    rows = []
+    for k, m in enumerate(MUSCLES):
+        d, arm = table[m], effective_lever_arm_mm(table[m])
+        for j, (al, c) in enumerate(zip(d["alpha"], alpha_colours(d["alpha"]))):
+            ax[0, k].plot(table["theta_deg"], arm[:, j], color=c, lw=1, label=f"α={al:g}")
+            rows += [[m, al, t, v] for t, v in zip(table["theta_deg"], arm[:, j])]
+        ax[0, k].plot(la["theta_deg"], la[f"{m}_mm"], "k--", lw=1.2, label=f"table ({la['source']})")
+        ax[0, k].set(xlabel="elbow angle θ (deg)", ylabel="M / F (mm)", title=m)
+        ax[0, k].legend(ncol=2)
+    footer(fig, table)
+    return save(fig, "effective_lever_arms", ["muscle", "alpha", "theta_deg", "effective_lever_arm_mm"], rows, out,
+                fmt)
+
+
 def fig10_states(table, m):
     """The paper's Fig. 10 states of one muscle: fully extended and fully flexed (the first and
     last θ node), α = 0 and α = 1 (the first and last α node), as (label, i, j)."""
@@ -500,6 +528,7 @@ def main(argv=None):
                 fig7_max_force_angle(table, paper, a.out, a.format),
                 fig8_moments(table, a.out, a.format),
                 fig9_contact_share(table, a.out, a.format),
+                effective_lever_arms(table, a.out, a.format),
                 fig10_fibre_stretch_change(table, a.elbow, a.out, a.format),
                 fig12_series(table, a.elbow, a.series, a.out, a.format)]
     except InputError as e:

@@ -69,6 +69,7 @@ def field_table(paper_table, tmp_path_factory):
             g = dst[m]
             n_al = g["alpha"].shape[0]
             g["contact_force_N"] = share * g["force_N"][()] * np.linspace(0.5, 1.5, n_th)[:, None]
+            g["hinge_moment_Nmm"] = g["force_N"][()] * np.linspace(20.0, 45.0, n_th)[:, None]
             stretch = rng.uniform(0.9, 1.3, (n_th, n_al, n_el, 27)).astype(np.float32)
             change = rng.uniform(-0.03, 0.03, stretch.shape).astype(np.float32)
             g["fibre_stretch"] = stretch

@@ -16,7 +16,8 @@ SCRIPT = os.path.join(SOURCE, "scripts", "figures.py")
 PYTHON = "/usr/bin/python3"
 # docs/figures.md: 6.5 in wide at 150 dpi; heights in inches.
 HEIGHTS_IN = {"fig4_lever_arms": 2.8, "fig6_forces": 6.0, "fig7_max_force_angle": 2.8, "fig8_moments": 2.8,
-              "fig9_contact_share": 2.8, "fig10_fibre_stretch_change": 4.2, "fig12_series": 4.5}
+              "fig9_contact_share": 2.8, "fig10_fibre_stretch_change": 4.2, "fig12_series": 4.5,
+              "effective_lever_arms": 2.8}
 
 
 def png_size(path):
@@ -101,6 +102,21 @@ def test_fig8_moments_are_force_times_lever_arm(png_out, field_table):
         assert float(r["moment_Nm"]) == pytest.approx(t[m]["force_N"][i, j] * lever / 1000, rel=1e-12)
 
 
+def test_effective_lever_arm_is_hinge_moment_over_force(png_out, field_table):
+    t = load(field_table)
+    rows = read_csv(os.path.join(png_out, "effective_lever_arms.csv"))
+    assert len(rows) == 2 * len(t["theta"]) * len(t["biceps"]["alpha"])
+    for r in rows[::37]:
+        m = t[r["muscle"]]
+        i = int(np.flatnonzero(t["theta"] == float(r["theta_deg"]))[0])
+        j = int(np.flatnonzero(m["alpha"] == float(r["alpha"]))[0])
+        f = m["force_N"][i, j]
+        if f < 1.0:
+            assert r["effective_lever_arm_mm"] == "nan"
+        else:
+            assert float(r["effective_lever_arm_mm"]) == pytest.approx(m["hinge_moment_Nmm"][i, j] / f, rel=1e-12)
+
+
 def test_fig9_share_is_contact_over_muscle_force(png_out, field_table):
     t = load(field_table)
     for r in read_csv(os.path.join(png_out, "fig9_contact_share.csv"))[::41]:
@@ -169,6 +185,7 @@ def test_fig12_series_is_the_papers_table5(png_out):
 def test_table_without_contact_or_fields_skips_those_figures(elbow, paper_table, tmp_path):
     p = run([PYTHON, SCRIPT, "--table", paper_table, "--out", str(tmp_path), "--elbow", elbow])
     assert "skipped fig9_contact_share" in p.stderr and "skipped fig10_fibre_stretch_change" in p.stderr
+    assert "skipped effective_lever_arms" in p.stderr
     assert (tmp_path / "fig6_forces.png").exists() and not (tmp_path / "fig9_contact_share.png").exists()
 
 
