@@ -15,26 +15,9 @@ namespace {
 
 using testing::paper_table;
 using testing::scratch;
-
-// Expects read_table(path) to fail with a one-line message naming the file and `problem`.
-void expect_rejected(const std::string& path, const std::string& problem) {
-  try {
-    read_table(path);
-    FAIL() << "read_table accepted " << path << " (expected: " << problem << ")";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(path), std::string::npos) << msg;
-    EXPECT_NE(msg.find(problem), std::string::npos) << msg;
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-  }
-}
-
-std::string write_bad(const std::string& name, const ForceTable& t, TableWriteOptions o = {}) {
-  o.validate = false;
-  const std::string path = scratch(name);
-  write_table(path, t, o);
-  return path;
-}
+using testing::expect_rejected;
+using testing::rejection;
+using testing::write_bad;
 
 TEST(TableFile, RoundTripKeepsEveryField) {
   const std::string path = scratch("roundtrip.h5");

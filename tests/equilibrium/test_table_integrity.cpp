@@ -19,30 +19,9 @@ namespace {
 
 using testing::paper_table;
 using testing::scratch;
-
-std::string rejection(const std::string& path) {
-  try {
-    read_table(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-void expect_rejected(const std::string& path, const std::string& problem) {
-  const std::string msg = rejection(path);
-  ASSERT_FALSE(msg.empty()) << "read_table accepted " << path << " (expected: " << problem << ")";
-  EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
-  EXPECT_NE(msg.find(problem), std::string::npos) << msg;
-  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
-}
-
-std::string write_bad(const std::string& name, const ForceTable& t, TableWriteOptions o = {}) {
-  o.validate = false;
-  const std::string path = scratch(name);
-  write_table(path, t, o);
-  return path;
-}
+using testing::expect_rejected;
+using testing::rejection;
+using testing::write_bad;
 
 // The writer refuses what the reader refuses, and leaves nothing behind.
 void expect_unwritable(const ForceTable& t, const std::string& problem) {
