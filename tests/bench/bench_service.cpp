@@ -74,21 +74,31 @@ void BM_ForwardKeepAlive(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardKeepAlive)->Threads(2)->UseRealTime()->MinTime(3.0);
 
-void BM_ForwardBatch100k(benchmark::State& state) {
-  const int n = 100000;
+// A JSON array of n copies of the forward query.
+std::string forward_batch_body(int n) {
   std::string body = "[";
   for (int i = 0; i < n; ++i) body += (i ? "," : "") + kForward;
-  body += "]";
+  return body + "]";
+}
+
+// Items = queries, and their time per query in µs.
+void count_queries(benchmark::State& state, int n) {
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["us_per_query"] =
+      benchmark::Counter(double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+                         benchmark::Counter::kIs1000);
+}
+
+void BM_ForwardBatch100k(benchmark::State& state) {
+  const int n = 100000;
+  const std::string body = forward_batch_body(n);
   HttpClient client("127.0.0.1", service().port, 120.0);
   for (auto _ : state) {
     const HttpResponse r = client.post("/v1/forward", body);
     if (r.status != 200) state.SkipWithError("not 200");
     benchmark::DoNotOptimize(r.body.data());
   }
-  state.SetItemsProcessed(state.iterations() * n);
-  state.counters["us_per_query"] =
-      benchmark::Counter(double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
-                         benchmark::Counter::kIs1000);
+  count_queries(state, n);
 }
 BENCHMARK(BM_ForwardBatch100k)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
@@ -99,18 +109,13 @@ void BM_ForwardBatch100kServerOnly(benchmark::State& state) {
   HttpRequest request;
   request.method = "POST";
   request.path = "/v1/forward";
-  request.body = "[";
-  for (int i = 0; i < n; ++i) request.body += (i ? "," : "") + kForward;
-  request.body += "]";
+  request.body = forward_batch_body(n);
   for (auto _ : state) {
     const HttpResponse r = service().lookup->handle(request);
     if (r.status != 200) state.SkipWithError("not 200");
     benchmark::DoNotOptimize(r.body.data());
   }
-  state.SetItemsProcessed(state.iterations() * n);
-  state.counters["us_per_query"] =
-      benchmark::Counter(double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
-                         benchmark::Counter::kIs1000);
+  count_queries(state, n);
 }
 BENCHMARK(BM_ForwardBatch100kServerOnly)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
