@@ -135,7 +135,7 @@ void fit_lever_arms(const CalibrateOptions& opt, const model::LoadedModel& loade
   if (opt.json) std::printf("%s\n", out.dump(2).c_str());
 }
 
-// MODEL.md §8: the column figures and the shape features of a comparison grid.
+// docs/model.md §8: the column figures and the shape features of a comparison grid.
 nlohmann::json metric_json(const model::Comparison& c) {
   const model::ColumnErrors e = model::column_errors(c);
   const model::ShapeFeatures f = model::shape_features(c);
@@ -174,7 +174,7 @@ nlohmann::json reference_json(const model::ComparisonPoint& p) {
 void print_comparison(const std::string& muscle, const model::Comparison& c) {
   std::printf("%s: %zu points, %d not converged, %.0f s\n", muscle.c_str(), c.points.size(), c.n_failed, c.wall_s);
   const model::ColumnErrors e = model::column_errors(c);
-  std::printf("  MODEL.md 8 column metric: passive %.3f, active %.3f, mean over alpha >= 0.5 %.3f\n  e_j:", e.passive,
+  std::printf("  docs/model.md §8 column metric: passive %.3f, active %.3f, mean over alpha >= 0.5 %.3f\n  e_j:", e.passive,
               e.active, e.mean_high);
   for (std::size_t j = 0; j < e.alpha.size(); ++j) std::printf(" %g: %.3f", e.alpha[j], e.e[j]);
   std::printf("\n");
@@ -201,7 +201,7 @@ void register_calibrate_command(CLI::App& app) {
                               ->capture_default_str();
   CLI::Option* ref_weight =
       cmd->add_option("--reference-weight", opt->reference_weight,
-                      "weight of the reference state (MODEL.md §8, theta 70 deg) in the fit's objective; 0 drops it")
+                      "weight of the reference state (docs/model.md §8, theta 70 deg) in the fit's objective; 0 drops it")
           ->capture_default_str();
   cmd->add_option("--global-evaluations", opt->global_evaluations,
                   "evaluations of the global CRS2 stage before BOBYQA (0: none)")

@@ -130,7 +130,7 @@ void print_text(const ForceSetup& setup, const Comparison& c, MomentMode mode) {
   std::printf("table %s (its model hash %s the live model's)\nlive FE model %s\n", setup.table_path.c_str(),
               setup.hash_matches() ? "matches" : "DIFFERS from", setup.model_path.c_str());
   std::printf("moment balance: %s\n", moment_mode_name(mode).c_str());
-  std::printf("reference force F = %.6f N (the table's), used by Tables 2-4 on both sides; M by MODEL.md's sign\n\n",
+  std::printf("reference force F = %.6f N (the table's), used by Tables 2-4 on both sides; M by docs/model.md's sign\n\n",
               c.reference_force_N);
   std::printf("%-15s %-9s | %10s %5s | %11s %9s %5s %8s | %11s %9s %5s %4s %7s | %10s\n", "", "", "paper", "", "table",
               "", "", "", "live FE", "", "", "", "", "live-table");

@@ -60,7 +60,7 @@ StoTable lever_arm_sto(const eq::ForceTable& t) {
   s.header.push_back({"forearm_length_mm", std::to_string(l.forearm_length_mm)});
   s.header.push_back({"source", l.source});
   s.columns = {"time", "biceps_mm", "triceps_mm", "force_mm"};
-  for (std::size_t i = 0; i < l.theta_deg.size(); ++i)  // l_F = −L_F sin θ (MODEL.md §1)
+  for (std::size_t i = 0; i < l.theta_deg.size(); ++i)  // l_F = −L_F sin θ (docs/model.md §1)
     s.rows.push_back({l.theta_deg[i], l.biceps_mm[i], l.triceps_mm[i],
                       -l.forearm_length_mm * std::sin(l.theta_deg[i] * kPi / 180.0)});
   return s;

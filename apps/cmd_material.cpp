@@ -1,4 +1,4 @@
-// `elbow material`: uniaxial fibre-direction Cauchy stress of the 3D mixture law (MODEL.md §3),
+// `elbow material`: uniaxial fibre-direction Cauchy stress of the 3D mixture law (docs/model.md §3),
 // one stretch or a range (the data of the paper's Fig. 1).
 #include <cerrno>
 #include <cmath>

@@ -1,4 +1,4 @@
-// `elbow tabulate`: the model's force table over the (θ, α) grid (MODEL.md §5, §9).
+// `elbow tabulate`: the model's force table over the (θ, α) grid (docs/model.md §5, §9).
 #include <sstream>
 
 #include "apps/commands.hpp"

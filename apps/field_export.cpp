@@ -14,7 +14,7 @@
 namespace elbow::app {
 namespace {
 
-constexpr int kPoints = 27;  // Gauss points per element in the table's fields (MODEL.md §9)
+constexpr int kPoints = 27;  // Gauss points per element in the table's fields (docs/model.md §9)
 
 std::string format_number(double v) {
   char buf[32];
@@ -49,7 +49,7 @@ bool all_finite(const std::vector<float>& v, std::size_t at, std::size_t n) {
   return true;
 }
 
-// A node whose solve (with or without contact) did not converge holds no data (MODEL.md §9);
+// A node whose solve (with or without contact) did not converge holds no data (docs/model.md §9);
 // its fields are then NaN, which is checked too, as converged_no_contact is optional.
 bool usable(const eq::MuscleTable& m, std::size_t i, std::size_t j, std::size_t at, std::size_t n) {
   if (!m.converged(i, j) || !all_finite(m.fibre_stretch, at, n)) return false;

@@ -1,7 +1,7 @@
 #pragma once
 // Effective lever arms of the continuum moment (docs/equilibrium.md, "Continuum moment"): at
 // every table node, a muscle's hinge moment divided by its force, M/F, beside the
-// tendon-excursion lever arm l(θ) the lever-arm balance uses (MODEL.md §2). Where the two
+// tendon-excursion lever arm l(θ) the lever-arm balance uses (docs/model.md §2). Where the two
 // differ, the reaction's direction and the contact-shifted point of action move the moment
 // away from F·l. `elbow compare --effective-lever-arms FILE.csv` writes them.
 #include <string>

@@ -11,8 +11,8 @@ namespace {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-double biceps_poly_mm(double t) { return -1.482e-3 * t * t + 0.1776 * t + 35.02; }  // MODEL.md §2 (paper eq. 26)
-double triceps_poly_mm(double t) { return 9.399e-4 * t * t - 0.1126 * t - 22.21; }  // MODEL.md §2 (paper eq. 25)
+double biceps_poly_mm(double t) { return -1.482e-3 * t * t + 0.1776 * t + 35.02; }  // docs/model.md §2 (paper eq. 26)
+double triceps_poly_mm(double t) { return 9.399e-4 * t * t - 0.1126 * t - 22.21; }  // docs/model.md §2 (paper eq. 25)
 
 // Cubic Hermite on one interval, value and derivative (standard Hermite basis).
 void hermite(double x0, double x1, double y0, double y1, double d0, double d1, double x, double& y, double& dy) {
@@ -61,7 +61,7 @@ LeverArmTable LeverArms::sample_paper_polynomial(const std::vector<double>& thet
 LeverArmSample LeverArms::evaluate(double theta_deg) const {
   LeverArmSample s;
   const double th_rad = theta_deg * kRadPerDeg;
-  s.force_mm = -forearm_length_mm_ * std::sin(th_rad);                    // MODEL.md §1: l_F = −L_F sin θ
+  s.force_mm = -forearm_length_mm_ * std::sin(th_rad);                    // docs/model.md §1: l_F = −L_F sin θ
   s.d_force_mm_per_deg = -forearm_length_mm_ * std::cos(th_rad) * kRadPerDeg;  // d/dθ of the line above
   if (polynomial_) {
     s.biceps_mm = biceps_poly_mm(theta_deg);

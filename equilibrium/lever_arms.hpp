@@ -1,5 +1,5 @@
 #pragma once
-// Lever arms of biceps, triceps and the external force as functions of θ (MODEL.md §1–2).
+// Lever arms of biceps, triceps and the external force as functions of θ (docs/model.md §1–2).
 // Either the paper's polynomials (eqs. 25–26) or a C¹ cubic Hermite through sampled values
 // (/lever_arms of a table with source "model-geometry"). Derivatives are per degree.
 #include <string>

@@ -7,7 +7,7 @@
 namespace elbow::eq {
 namespace {
 
-// MODEL.md §8: the paper's Table 5 angles and secant iterations, step by step.
+// docs/model.md §8: the paper's Table 5 angles and secant iterations, step by step.
 constexpr double kPaperTable5Theta_deg[] = {57.469, 38.273, 50.097};
 constexpr int kPaperTable5Iterations[] = {4, 6, 7};
 
@@ -44,7 +44,7 @@ SolveOptions inverse_options(SolveOptions o, double alpha1) {
 }
 
 SolveOptions series_options(SolveOptions o) {
-  o.theta0_deg = kSecantTheta0_deg;  // MODEL.md §8: Table 5 starts at 60°
+  o.theta0_deg = kSecantTheta0_deg;  // docs/model.md §8: Table 5 starts at 60°
   o.theta1_deg.reset();
   return o;
 }
@@ -73,7 +73,7 @@ Comparison compare_paper_scenarios(const Engine& table, const PredictorCorrector
   Comparison c;
 
   const StateQuery ref{kPaperReferenceTheta_deg, kPaperReferenceAlphaB, kPaperReferenceAlphaT};
-  ComparisonRow r0{"reference state", "force_N", 22.0, std::nullopt, {}, {}};  // MODEL.md §8: F = 22.0 N
+  ComparisonRow r0{"reference state", "force_N", 22.0, std::nullopt, {}, {}};  // docs/model.md §8: F = 22.0 N
   r0.table = run_side([&] { return table.state(ref, to); });
   r0.live = run_side([&] { return live.state(ref, lo); });
   c.reference_force_N = r0.table.answer ? r0.table.answer->force_N : r0.live.answer ? r0.live.answer->force_N : 22.0;

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's validation scenarios (MODEL.md §7–8; inputs as in docs/equilibrium.md) run on a
+// The paper's validation scenarios (docs/model.md §7–8; inputs as in docs/equilibrium.md) run on a
 // table and on live FE side by side, with the paper's published values: `elbow compare`.
 //
 // Tables 2–4 perturb the reference state and solve back, so they take the reference force F̄
@@ -15,7 +15,7 @@
 
 namespace elbow::eq {
 
-// MODEL.md §8: the reference state and the starts of Tables 2–4.
+// docs/model.md §8: the reference state and the starts of Tables 2–4.
 inline constexpr double kPaperReferenceTheta_deg = 70.0;
 inline constexpr double kPaperReferenceAlphaB = 0.8858;
 inline constexpr double kPaperReferenceAlphaT = 0.29;

@@ -1,4 +1,4 @@
-// HDF5 side of the force table (MODEL.md §9). The only translation unit that includes hdf5.h.
+// HDF5 side of the force table (docs/model.md §9). The only translation unit that includes hdf5.h.
 #include "equilibrium/table_file.hpp"
 
 #include <hdf5.h>
@@ -48,7 +48,7 @@ void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
   throw InputError(label + ": " + problem);
 }
 
-// The optional float64 [n_theta, n_alpha] fields of MODEL.md §9: the one list the reader, the
+// The optional float64 [n_theta, n_alpha] fields of docs/model.md §9: the one list the reader, the
 // writer and the validator walk.
 struct RealField {
   const char* name;
@@ -332,7 +332,7 @@ class TableReader {
     if (d.dims != want) fail(label_, path + " has shape " + dims_text(d.dims) + ", expected " + dims_text(want));
   }
 
-  // A v2 file carries Fletcher-32 on every dataset (MODEL.md §9); without it a flipped data bit
+  // A v2 file carries Fletcher-32 on every dataset (docs/model.md §9); without it a flipped data bit
   // would go unnoticed, so its absence is refused rather than tolerated.
   void require_checksum(hid_t dset, const std::string& path) const {
     Handle plist(H5Dget_create_plist(dset), H5Pclose);

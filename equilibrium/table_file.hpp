@@ -1,5 +1,5 @@
 #pragma once
-// Force table file (MODEL.md §9; docs/equilibrium.md, "Table file"): a plain in-memory
+// Force table file (docs/model.md §9; docs/equilibrium.md, "Table file"): a plain in-memory
 // ForceTable and the only two functions that touch the HDF5 files. write_table() is the only
 // code that creates table files (schema version 2), read_table() the only code that opens them
 // (versions 1 and 2); HDF5 itself stays inside table_file.cpp.
@@ -19,7 +19,7 @@ using RowMatrixXi32 = Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic
 inline constexpr const char* kTableSchema = "elbow-force-table";
 inline constexpr int kTableSchemaVersion = 2;        // what write_table writes
 inline constexpr int kOldestTableSchemaVersion = 1;  // the oldest version read_table reads
-inline constexpr double kDefaultForearmLength_mm = 282.5;  // MODEL.md §1
+inline constexpr double kDefaultForearmLength_mm = 282.5;  // docs/model.md §1
 
 // Caps, checked against a file's declared dataset shapes before anything is allocated.
 // 2001 nodes resolve 180° in 0.09° steps (the shipped grid has 141 x 11).
@@ -30,13 +30,13 @@ inline constexpr int kMaxMuscleElements = 2048;
 // Values of one fibre field, n_theta * n_alpha * n_elements * 27: 2^27 float32 = 512 MB (the
 // shipped grid with fields holds 6 million), so the two caps above cannot multiply into more.
 inline constexpr std::size_t kMaxFibreValues = std::size_t(1) << 27;
-// Domain rules (MODEL.md §9) every table must satisfy, whatever its version.
+// Domain rules (docs/model.md §9) every table must satisfy, whatever its version.
 inline constexpr double kMaxTableTheta_deg = 180.0;
 inline constexpr double kMaxLeverArm_mm = 200.0;
 inline constexpr double kMinForearmLength_mm = 100.0, kMaxForearmLength_mm = 500.0;
 
 // One muscle's surface: force_N and converged are [n_theta, n_alpha], theta-major.
-// The optional datasets of MODEL.md §9 are empty (size 0) when the file lacks them.
+// The optional datasets of docs/model.md §9 are empty (size 0) when the file lacks them.
 struct MuscleTable {
   std::vector<double> alpha;
   RowMatrixXd force_N;
@@ -48,7 +48,7 @@ struct MuscleTable {
   int n_elements = 0;      // of the fibre fields; 0 when absent
   std::vector<float> fibre_stretch;             // [n_theta, n_alpha, n_elements, 27] flattened, or empty
   std::vector<float> fibre_stretch_no_contact;  // same shape, from solves without contact, or empty
-  // Extra (allowed by MODEL.md §9): the same grid solved without contact (paper Fig. 10),
+  // Extra (allowed by docs/model.md §9): the same grid solved without contact (paper Fig. 10),
   // [n_theta, n_alpha]; the force is NaN where converged_no_contact is 0. Empty when absent.
   RowMatrixXd force_no_contact_N;
   RowMatrixXu8 converged_no_contact;

@@ -140,7 +140,7 @@ SdfSample HumerusBone::evaluate(const Vec3& x_mm) const {
   int n = 2;
   if (p.epicondyles)
     pieces[n++] = rounded_cylinder_sdf(x_mm, Vec3::Zero(), ex, p.epicondyle_radius_mm, p.epicondyle_half_width_mm, k);
-  return smooth_min(std::span<const SdfSample>(pieces.data(), n), k);  // MODEL.md §6: one smooth humerus
+  return smooth_min(std::span<const SdfSample>(pieces.data(), n), k);  // docs/model.md §6: one smooth humerus
 }
 
 }  // namespace elbow::fe

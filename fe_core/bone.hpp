@@ -1,13 +1,13 @@
 #pragma once
 // Rigid bones as signed-distance fields φ (mm, negative inside) with gradient and Hessian
-// (MODEL.md §5–6). Contact reads only evaluate(): the gap −φ, the outward normal ∇φ and the
+// (docs/model.md §5–6). Contact reads only evaluate(): the gap −φ, the outward normal ∇φ and the
 // curvature H_φ that enters the consistent tangent.
 //
 // Composite shapes (the humerus) join their pieces by a C² polynomial smooth minimum of
 // compact support: φ is the exact distance to a piece wherever the other pieces are at
 // least the blend length k farther, and C² (gradient and Hessian continuous) everywhere
 // away from the pieces' axes. Inside the blend bands |∇φ| dips below 1 (docs/contact.md).
-// Frame of MODEL.md §1: humerus along +z, hinge axis e_x, anterior +y.
+// Frame of docs/model.md §1: humerus along +z, hinge axis e_x, anterior +y.
 #include <span>
 
 #include <Eigen/Dense>
@@ -64,7 +64,7 @@ SdfSample cylinder_sdf(const Vec3& x_mm, const Vec3& axis_point_mm, const Vec3& 
 SdfSample rounded_cylinder_sdf(const Vec3& x_mm, const Vec3& centre_mm, const Vec3& unit_axis, double radius_mm,
                                double half_length_mm, double k_mm);
 
-// Parametric humerus (MODEL.md §6). Defaults are the anatomical starting numbers.
+// Parametric humerus (docs/model.md §6). Defaults are the anatomical starting numbers.
 struct HumerusParams {
   // Shaft: rounded cylinder along +z. Its lower end sits inside the articular cylinder so
   // the two pieces overlap and the blend forms a fillet, not a neck.

@@ -126,7 +126,7 @@ std::vector<BoundaryFace> grid_boundary_faces(const Mesh& mesh, const std::vecto
 }
 
 PenaltyResponse penalty_response(double g, double d) {
-  if (g >= d) return {g, 1.0, 0.5 * g * g - d * d / 12.0};  // MODEL.md §5 (T shifted to stay continuous at δ)
+  if (g >= d) return {g, 1.0, 0.5 * g * g - d * d / 12.0};  // docs/model.md §5 (T shifted to stay continuous at δ)
   // Cubic onset: τ(0) = τ'(0) = 0, τ(δ) = δ, τ'(δ) = 1 (contact.hpp).
   const double d2 = d * d;
   return {g * g * (2.0 * d - g) / d2, g * (4.0 * d - 3.0 * g) / d2, g * g * g * (8.0 * d - 3.0 * g) / (12.0 * d2)};
@@ -144,7 +144,7 @@ FaceContactResult contact_face(const RigidBone& bone, const ContactPenalty& law,
     out.x_mm[g] = xg;
     out.traction_MPa[g] = 0.0;
     const SdfSample s = bone.evaluate(xg);
-    const double gap = -s.phi;  // MODEL.md §5: penetration g = max(0, −φ)
+    const double gap = -s.phi;  // docs/model.md §5: penetration g = max(0, −φ)
     if (!(gap > 0.0)) continue;
     const Vec3 Xs = X.transpose() * rule.dN_ds[g], Xt = X.transpose() * rule.dN_dt[g];
     const double dA = Xs.cross(Xt).norm() * rule.weight[g];  // reference area element

@@ -1,10 +1,10 @@
 #pragma once
-// Frictionless penalty contact of a body's boundary faces with a rigid bone (MODEL.md §5,
+// Frictionless penalty contact of a body's boundary faces with a rigid bone (docs/model.md §5,
 // paper eqs 18–22). At each 5×5 Gauss point of a 9-node face, with reference area dA:
 //   g = max(0, −φ(x)),  traction on the body t = ε τ(g) ∇φ(x)  (per reference area),
 //   R_a = −∫ t N_a dA           (R = R_int − f_ext, the FE core's convention),
 //   K_ab = ∫ ε (τ'(g) ∇φ ∇φᵀ − τ(g) H_φ) N_a N_b dA   (active set, plus the curvature of φ).
-// τ(g) = g is MODEL.md §5. With an onset δ > 0 the first δ of penetration follows the cubic
+// τ(g) = g is docs/model.md §5. With an onset δ > 0 the first δ of penetration follows the cubic
 // τ = g²(2δ − g)/δ² instead, which meets g with value and slope at δ: τ' no longer jumps
 // from 0 to 1 where a Gauss point first touches. Newton stalls on such jumps (measured: the
 // triceps chain step to 148°, docs/contact.md); beyond δ the law is exactly §5's.

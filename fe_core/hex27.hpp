@@ -1,6 +1,6 @@
 #pragma once
 // Triquadratic 27-node hexahedron for displacement and trilinear 8-node pressure
-// (Taylor–Hood Q2/Q1, MODEL.md §5) with the 3×3×3 Gauss–Legendre rule.
+// (Taylor–Hood Q2/Q1, docs/model.md §5) with the 3×3×3 Gauss–Legendre rule.
 //
 // Local node order is tensor-product: node (i, j, k), i, j, k ∈ {0, 1, 2} at
 // ξ, η, ζ ∈ {−1, 0, +1}, has index i + 3j + 9k. Pressure nodes are the corners,

@@ -19,7 +19,7 @@ namespace elbow::fe {
 
 MuscleParams MuscleParams::triceps() {
   MuscleParams p{};
-  // Table 1 of the paper, triceps column (MODEL.md §3 table).
+  // Table 1 of the paper, triceps column (docs/model.md §3 table).
   p.c1_M_MPa = 3.56e-2;
   p.c2_M_MPa = 3.86e-3;
   p.c3_M_MPa = 4.02e-7;
@@ -40,7 +40,7 @@ MuscleParams MuscleParams::triceps() {
 
 MuscleParams MuscleParams::biceps() {
   MuscleParams p{};
-  // Table 1 of the paper, biceps column (MODEL.md §3 table).
+  // Table 1 of the paper, biceps column (docs/model.md §3 table).
   p.c1_M_MPa = 3.56e-2;
   p.c2_M_MPa = 3.86e-3;
   p.c3_M_MPa = 3.57e-8;
@@ -82,7 +82,7 @@ void MuscleParams::validate() const {
   require_nonneg("c1_M_MPa", c1_M_MPa);
   require_nonneg("c2_M_MPa", c2_M_MPa);
   require_nonneg("c3_M_MPa", c3_M_MPa);
-  require_pos("c4_M", c4_M);  // c4 divides Ψ_pas (MODEL.md §3)
+  require_pos("c4_M", c4_M);  // c4 divides Ψ_pas (docs/model.md §3)
   require_nonneg("c1_T_MPa", c1_T_MPa);
   require_nonneg("c2_T_MPa", c2_T_MPa);
   require_nonneg("c3_T_MPa", c3_T_MPa);
@@ -93,7 +93,7 @@ void MuscleParams::validate() const {
   require_pos("nu_desc", nu_desc);
   require_pos("lambda_opt", lambda_opt);
   require_nonneg("S_max_MPa", S_max_MPa);
-  require_pos("fibre_slack_M", fibre_slack_M);  // λ = λ_s sqrt(I4) must stay > 0 (MODEL.md §4)
+  require_pos("fibre_slack_M", fibre_slack_M);  // λ = λ_s sqrt(I4) must stay > 0 (docs/model.md §4)
   if (!(connective_share_M >= 0.0 && connective_share_M < 1.0))
     throw elbow::InputError("connective_share_M must be in [0, 1), got " + std::to_string(connective_share_M));
 }
@@ -116,11 +116,11 @@ struct Branch {
 };
 
 Branch branch(const MuscleParams& p, double lambda) {
-  // Ascending limb up to and including λ_opt, descending above (paper eq. 12, MODEL.md §3).
+  // Ascending limb up to and including λ_opt, descending above (paper eq. 12, docs/model.md §3).
   return lambda <= p.lambda_opt ? Branch{p.dW_asc, p.nu_asc} : Branch{p.dW_desc, p.nu_desc};
 }
 
-// Force–length relation f(λ) = exp(-|(λ/λ_opt - 1)/ΔW|^ν) (MODEL.md §3) and df/dλ.
+// Force–length relation f(λ) = exp(-|(λ/λ_opt - 1)/ΔW|^ν) (docs/model.md §3) and df/dλ.
 struct FL {
   double f, df;
 };
@@ -173,12 +173,12 @@ struct Fibre3 {
   double g, dg, d2g;
 };
 
-// Markert passive fibre (paper eq. 7, MODEL.md §3); zero in compression.
+// Markert passive fibre (paper eq. 7, docs/model.md §3); zero in compression.
 Fibre3 passive_fibre(double c3, double c4, double lambda, bool want_energy) {
   if (lambda < 1.0) return {0.0, 0.0, 0.0};
   const double lc4 = std::pow(lambda, c4);
   const double g = want_energy ? (c3 / c4) * (lc4 - 1.0) - c3 * std::log(lambda) : 0.0;
-  const double dg = c3 * (lc4 - 1.0) / lambda;                           // MODEL.md §3
+  const double dg = c3 * (lc4 - 1.0) / lambda;                           // docs/model.md §3
   const double d2g = c3 * c4 * lc4 / (lambda * lambda) - dg / lambda;   // d/dλ of the line above
   return {g, dg, d2g};
 }
@@ -202,7 +202,7 @@ MuscleLaw::MuscleLaw(const MuscleParams& params, double alpha) : params_(params)
 }
 
 double MuscleLaw::fibre_stretch(const TissuePoint& point, const Mat3& C) const {
-  const double lambda_s = 1.0 + point.gamma_M * (params_.fibre_slack_M - 1.0);  // MODEL.md §4
+  const double lambda_s = 1.0 + point.gamma_M * (params_.fibre_slack_M - 1.0);  // docs/model.md §4
   return lambda_s * std::sqrt(point.a0.dot(C * point.a0));
 }
 
@@ -253,7 +253,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
     return r;
   }
 
-  // Tissue mixture of the stiffnesses (paper eq. 15, MODEL.md §3).
+  // Tissue mixture of the stiffnesses (paper eq. 15, docs/model.md §3).
   const double gM = point.gamma_M;
   const double c1 = gM * p.c1_M_MPa + (1.0 - gM) * p.c1_T_MPa;
   const double c2 = gM * p.c2_M_MPa + (1.0 - gM) * p.c2_T_MPa;
@@ -261,7 +261,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
   const double c4 = gM * p.c4_M + (1.0 - gM) * p.c4_T;
 
   // --- Isochoric Mooney–Rivlin, Ψ(I1, I2, I3) = c1 (I1 I3^-1/3 - 3) + c2 (I2 I3^-2/3 - 3)
-  // (MODEL.md §3, plus sign). S = 2 Σ ψ_a ∂I_a/∂C and ℂ = 4 Σ ψ_ab ∂I_a⊗∂I_b + 4 Σ ψ_a ∂²I_a
+  // (docs/model.md §3, plus sign). S = 2 Σ ψ_a ∂I_a/∂C and ℂ = 4 Σ ψ_ab ∂I_a⊗∂I_b + 4 Σ ψ_a ∂²I_a
   // (Holzapfel ch. 6), valid for any J.
   const Mat3 Id = Mat3::Identity();
   const Mat3 Ci = C.inverse();
@@ -292,11 +292,11 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
     add_odot(D_iso, -4.0 * psi3 * I3, Ci);
   }
 
-  r.psi_MPa = c1 * (I1 * i3_13 - 3.0) + c2 * (I2 * i3_23 - 3.0);  // MODEL.md §3
+  r.psi_MPa = c1 * (I1 * i3_13 - 3.0) + c2 * (I2 * i3_23 - 3.0);  // docs/model.md §3
 
-  // --- Fibre part through λ = λ_s sqrt(I4) (MODEL.md §4):
+  // --- Fibre part through λ = λ_s sqrt(I4) (docs/model.md §4):
   // S_f = (λ_s²/λ) g'(λ) M and ℂ_f = λ_s⁴ (g''/λ² - g'/λ³) M⊗M (chain rule, dλ/dI4 = λ_s²/(2λ)).
-  const double lambda_s = 1.0 + gM * (p.fibre_slack_M - 1.0);  // MODEL.md §4
+  const double lambda_s = 1.0 + gM * (p.fibre_slack_M - 1.0);  // docs/model.md §4
   const double I4 = point.a0.dot(C * point.a0);
   const double lambda = lambda_s * std::sqrt(I4);
   r.fibre_stretch = lambda;
@@ -304,7 +304,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
   const Vec6 vM = to_voigt(M);
   const double lp2 = lambda_s * lambda_s;
 
-  // Paper eq. 13, with the connective tissue in parallel (MODEL.md §4).
+  // Paper eq. 13, with the connective tissue in parallel (docs/model.md §4).
   const double w_pas = (1.0 - point.gamma_ST) * (1.0 - p.connective_share_M * gM);
   const double w_act = w_pas * alpha_ * gM;              // paper eq. 13
   Mat6 D_fib = Mat6::Zero();
@@ -316,7 +316,7 @@ MaterialResponse MuscleLaw::evaluate(const TissuePoint& point, const Mat3& C, Ev
     r.psi_MPa += w_pas * g.g;
   }
   if (w_act != 0.0 && p.S_max_MPa != 0.0) {
-    // dΨ_act/dλ = S_max f/λ (MODEL.md §3); Ψ_act = S_max ∫_1^λ f/s ds (energy up to a constant).
+    // dΨ_act/dλ = S_max f/λ (docs/model.md §3); Ψ_act = S_max ∫_1^λ f/s ds (energy up to a constant).
     const FL fl = force_length(p, lambda);
     const double dg = p.S_max_MPa * fl.f / lambda;
     const double d2g = p.S_max_MPa * fl.df / lambda - dg / lambda;

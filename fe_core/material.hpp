@@ -1,5 +1,5 @@
 #pragma once
-// Muscle–tendon mixture law (MODEL.md §3–4): isochoric Mooney–Rivlin + Markert passive
+// Muscle–tendon mixture law (docs/model.md §3–4): isochoric Mooney–Rivlin + Markert passive
 // fibre + Hatze/Günther active fibre, blended by the tissue fractions gamma^M, gamma^ST.
 //
 // Stateless: MuscleParams is a plain struct validated once (MuscleLaw's constructor);
@@ -26,18 +26,18 @@ inline constexpr int voigt_j[6] = {0, 1, 2, 1, 2, 2};
 inline Vec6 to_voigt(const Mat3& A) { return {A(0, 0), A(1, 1), A(2, 2), A(0, 1), A(1, 2), A(0, 2)}; }
 
 // Table 1 of the paper (MPa unless noted) plus the fibre slack and connective-tissue share of
-// MODEL.md §4.
+// docs/model.md §4.
 struct MuscleParams {
   double c1_M_MPa, c2_M_MPa, c3_M_MPa, c4_M;  // muscle tissue
   double c1_T_MPa, c2_T_MPa, c3_T_MPa, c4_T;  // tendon tissue
   double dW_asc, dW_desc, nu_asc, nu_desc;    // force–length width/steepness
   double lambda_opt;                          // optimal fibre stretch
   double S_max_MPa;                           // maximal active stress
-  // λ_s of muscle tissue: λ = λ_s(γM) sqrt(I4), λ_s(γM) = 1 + γM (λ_s − 1) (MODEL.md §4); below 1
+  // λ_s of muscle tissue: λ = λ_s(γM) sqrt(I4), λ_s(γM) = 1 + γM (λ_s − 1) (docs/model.md §4); below 1
   // the fibres start slack in the stress-free mesh.
   double fibre_slack_M = 1.0;
   // Share s of muscle tissue that is isotropic connective tissue in parallel with the fibres
-  // (MODEL.md §4): the fibre terms weigh (1 − s γM), the matrix is everywhere.
+  // (docs/model.md §4): the fibre terms weigh (1 − s γM), the matrix is everywhere.
   double connective_share_M = 0.0;
 
   static MuscleParams biceps();   // Table 1, biceps column, no slack, no connective share

@@ -59,7 +59,7 @@ ElementKinematics mixed_element(const MuscleLaw& law, const ElementTissue& tissu
     const Mat3 J0 = X.transpose() * rule.dN_dxi[g];  // ∂X/∂ξ
     const double dV = J0.determinant() * rule.weight[g];
     const Mat27x3 G = rule.dN_dxi[g] * J0.inverse();  // ∂N/∂X
-    const Mat3 F = x.transpose() * G;                 // MODEL.md §3: F = ∂x/∂X
+    const Mat3 F = x.transpose() * G;                 // docs/model.md §3: F = ∂x/∂X
     const double J = F.determinant();
     kin.min_J = std::min(kin.min_J, J);
     if (!(J > 0.0)) {

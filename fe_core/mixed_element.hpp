@@ -1,6 +1,6 @@
 #pragma once
 // Residual and consistent tangent of the incompressible mixed u–p hex27/hex8 element
-// (MODEL.md §5). Total Lagrangian: Π = ∫ Ψ(C) dV − ∫ p (J − 1) dV, so
+// (docs/model.md §5). Total Lagrangian: Π = ∫ Ψ(C) dV − ∫ p (J − 1) dV, so
 //   R_u = ∫ Bᵀ S dV with S = S_material − p J C⁻¹,   R_p = −∫ N_p (J − 1) dV.
 // The element sees coordinates and a material law only, never global DoFs.
 //

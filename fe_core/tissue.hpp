@@ -20,7 +20,7 @@ struct ElementTissue {
     gamma_ST.fill(gamma_ST_all);
   }
 
-  std::array<double, n_gauss_points> gamma_M;  // MODEL.md §3: 1 muscle, 0 tendon, between: transition zone
+  std::array<double, n_gauss_points> gamma_M;  // docs/model.md §3: 1 muscle, 0 tendon, between: transition zone
   std::array<int, n_gauss_points> gamma_ST;    // 1 = fat / other isotropic soft tissue
   std::array<Vec3, n_gauss_points> fibre;      // unit reference fibre direction per Gauss point
 };

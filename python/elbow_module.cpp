@@ -577,7 +577,7 @@ namespace {
 using namespace elbow;
 using namespace elbow::python;
 
-const char* kTableDoc = R"(A schema-v1 force table (MODEL.md §9): B(theta, alpha_B) and T(theta, alpha_T), N.
+const char* kTableDoc = R"(A schema-v1 force table (docs/model.md §9): B(theta, alpha_B) and T(theta, alpha_T), N.
 
 Open one with Table.open(path) or Table.default(). Arrays are read-only views of the
 table in memory (no copy).)";
@@ -593,7 +593,7 @@ non-real dtype.)";
 
 const char* kEngineDoc = R"(Engine(table, model=None, live_fallback=True, live=False, beyond_grid=False)
 
-The equilibrium engine of MODEL.md §7 on a force table: solves the elbow's moment balance
+The equilibrium engine of docs/model.md §7 on a force table: solves the elbow's moment balance
 M(theta, alpha_B, alpha_T, F) = 0 for one of the four.
 
 table: an elbow.Table. model: a model configuration (TOML; str or path), checked against

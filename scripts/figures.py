@@ -3,7 +3,7 @@
 
     python3 scripts/figures.py --table T.h5 [--paper CSV] [--out DIR] [--format png|svg|pdf]
 
-Reads the HDF5 table directly (schema: MODEL.md §9) and solves the time series of Fig. 12 with
+Reads the HDF5 table directly (schema: docs/model.md §9) and solves the time series of Fig. 12 with
 the `elbow` binary (`elbow solve series --json`), so the numbers are the engine's own. Each
 figure is written as figN_<name>.<format> with the data behind it as figN_<name>.csv beside it.
 Figures whose data the table lacks (contact forces, fibre-stretch fields) are skipped with one
@@ -37,7 +37,7 @@ DPI = 150
 HEIGHT_IN = {"fig4_lever_arms": 2.8, "fig6_forces": 6.0, "fig7_max_force_angle": 2.8,
              "fig8_moments": 2.8, "fig9_contact_share": 2.8, "fig10_fibre_stretch_change": 4.2,
              "fig12_series": 4.5, "effective_lever_arms": 2.8}
-PAPER_ALPHA_TOL = 0.005  # the paper's triceps column 0.198 is the column 0.2 (MODEL.md §8 file note)
+PAPER_ALPHA_TOL = 0.005  # the paper's triceps column 0.198 is the column 0.2 (docs/model.md §8 file note)
 
 
 class InputError(Exception):
@@ -62,7 +62,7 @@ def read_table(path):
         try:
             return _read_groups(f, path)
         except KeyError as e:
-            raise InputError(f"{path}: missing {e} (MODEL.md §9)")
+            raise InputError(f"{path}: missing {e} (docs/model.md §9)")
 
 
 def _read_groups(f, path):
@@ -129,15 +129,15 @@ def read_paper_csv(path):
 
 
 def paper_lever_arms_mm(theta_deg):
-    """MODEL.md §2, paper eqs. 25-26 (θ in degrees)."""
+    """docs/model.md §2, paper eqs. 25-26 (θ in degrees)."""
     th = np.asarray(theta_deg, dtype=float)
     return (-1.482e-3 * th**2 + 0.1776 * th + 35.02, 9.399e-4 * th**2 - 0.1126 * th - 22.21)
 
 
-# ---------------------------------------------------------------- MODEL.md §8 column errors
+# ---------------------------------------------------------------- docs/model.md §8 column errors
 
 def column_errors(theta, alpha, force, paper_theta, paper_alpha, paper_force):
-    """MODEL.md §8: e_j = RMS_θ(F_model − F_paper) / max_θ F_paper for each of the paper's
+    """docs/model.md §8: e_j = RMS_θ(F_model − F_paper) / max_θ F_paper for each of the paper's
     activation columns α_j, over the paper's angles. The model column is the one within
     PAPER_ALPHA_TOL of α_j, linearly interpolated in θ over its converged nodes; paper angles
     outside them are left out. passive: the α = 0 column; active: the column F(1) − F(0),
@@ -273,7 +273,7 @@ def fig6_forces(table, paper, out, fmt):
             pth, pal, pf = paper[m]
             for j, (al, c) in enumerate(zip(pal, alpha_colours(pal))):
                 a.plot(pth, pf[:, j], "--", color=c, lw=0.8)
-            a.set_title(f"{m}; MODEL.md §8 errors: passive {fmt_pct(err['passive'])}, active "
+            a.set_title(f"{m}; docs/model.md §8 errors: passive {fmt_pct(err['passive'])}, active "
                         f"{fmt_pct(err['active'])},\nmean over α ≥ 0.5 {fmt_pct(err['mean_ge_0.5'])}")
         else:
             a.set_title(m)
@@ -511,7 +511,7 @@ def default_elbow():
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--table", required=True, help="force table (HDF5, MODEL.md §9)")
+    p.add_argument("--table", required=True, help="force table (HDF5, docs/model.md §9)")
     p.add_argument("--paper", help="the paper's force tables (CSV) to overlay, e.g. tests/data/paper_force_tables.csv")
     p.add_argument("--out", default="figures", help="output directory (created if missing)")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))

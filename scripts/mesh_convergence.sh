@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Mesh-convergence study (issue 3): muscle forces at five reference states on the model's
-# default mesh and on one uniform refinement (every hexahedron split into eight: cells
-# [a, b, c] -> [2a, 2b, 2c]), and their change. A uniform refinement leaves the tissue where it
-# was only with `tissue_zones = "gauss-points"` (docs/calibration.md, session 8); a model whose
-# zones follow the element centres and that has fat or an aponeurosis is refused, since its
+# Mesh-convergence study: muscle forces at five reference states on the model's default mesh
+# and on one refinement of it, and their change.
+#   REFINE=section (default): the cross-section is split in both directions, cells [a, b, c] ->
+#                             [2a, 2b, c], the elements along the muscle stay as they are;
+#   REFINE=uniform:           every hexahedron is split into eight, [a, b, c] -> [2a, 2b, 2c],
+#                             and every cells_along_zones count is doubled with it.
+# A refinement leaves the tissue where it was only with `tissue_zones = "gauss-points"`
+# (docs/upper_limb.md); a model whose zones follow the element centres is refused, since its
 # refined mesh would be a different body.
 # Usage: scripts/mesh_convergence.sh [MODEL.toml]   (needs a built elbow; minutes per refined state)
 #        A state whose cold solve fails is solved by the tabulator instead; its wall time is then
@@ -15,20 +18,23 @@ elbow="$root/build/apps/elbow"
 model="${1:-$root/data/upper_limb.toml}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-# Refine every `cells = [a, b, c]` line, and every `cells_along_zones` count with it.
-python3 - "$model" "$work/refined.toml" <<'PY'
+refine="${REFINE:-section}"
+[[ "$refine" == section || "$refine" == uniform ]] || { echo "mesh_convergence.sh: REFINE must be section or uniform" >&2; exit 2; }
+python3 - "$model" "$work/refined.toml" "$refine" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()
+uniform = sys.argv[3] == "uniform"
 def double(m):
     a, b, c = (int(v) for v in m.group(1).split(","))
-    return "cells = [%d, %d, %d]" % (2 * a, 2 * b, 2 * c)
+    return "cells = [%d, %d, %d]" % (2 * a, 2 * b, 2 * c if uniform else c)
 def double_counts(m):
     return "cells_along_zones = [%s]" % ", ".join(str(2 * int(v)) for v in m.group(1).split(","))
 n_cells = len(re.findall(r"^cells = ", text, re.M))
 if len(re.findall(r'^tissue_zones = "gauss-points"', text, re.M)) != n_cells:
-    sys.exit("mesh_convergence.sh: every muscle needs tissue_zones = \"gauss-points\" for a uniform refinement")
+    sys.exit("mesh_convergence.sh: every muscle needs tissue_zones = \"gauss-points\" for a refinement")
 text = re.sub(r"^cells = \[([0-9, ]+)\]", double, text, flags=re.M)
-text = re.sub(r"^cells_along_zones = \[([0-9, ]+)\]", double_counts, text, flags=re.M)
+if uniform:
+    text = re.sub(r"^cells_along_zones = \[([0-9, ]+)\]", double_counts, text, flags=re.M)
 open(sys.argv[2], "w").write(text)
 PY
 # The paper's reference state (both muscles) and the corners where contact matters.

@@ -27,7 +27,7 @@ double tendon_excursion_lever_arm_mm(const AttachmentPoints& a, double reference
   const double turn = (theta_deg - reference_angle_deg) * M_PI / 180.0;
   const Vec3 P = Eigen::AngleAxisd(turn, Vec3::UnitX()) * a.insertion_mm;
   const Vec3 d = P - a.origin_mm;
-  // dP/dθ = e_x × P (rotation about the hinge axis), so dL/dθ = d·(e_x × P)/|d|; MODEL.md §2: l = −dL/dθ.
+  // dP/dθ = e_x × P (rotation about the hinge axis), so dL/dθ = d·(e_x × P)/|d|; docs/model.md §2: l = −dL/dθ.
   return -d.dot(Vec3::UnitX().cross(P)) / d.norm();
 }
 

@@ -1,10 +1,9 @@
 #pragma once
-// Lever arms of the model's own geometry by tendon excursion (An et al. 1984, MODEL.md §2):
+// Lever arms of the model's own geometry by tendon excursion (An et al. 1984, docs/model.md §2):
 // L(θ) = |P(θ) − O| between the centroids of the origin area O and of the insertion area
 // P(θ) = R_x(θ − θ₀) P₀, and l = −dL/dθ (θ in radians), positive for a flexor. A muscle with a
 // [<muscle>.line_of_action] replaces the straight line by its wrapping path between the same
-// centroids (tabulate/line_of_action.hpp) — a documented deviation from MODEL.md §2's straight
-// line (docs/calibration.md, "Lever arms").
+// centroids (tabulate/line_of_action.hpp; docs/model.md §2, docs/calibration.md "Lever arms").
 #include <string>
 #include <vector>
 
@@ -23,7 +22,7 @@ AttachmentPoints attachment_points(const MuscleGeometry& geometry);
 
 // −dL/dθ in mm at θ (degrees) of the straight line, for insertion points carried by the forearm.
 // Not used by the product (model_lever_arms goes through evaluate_path, which covers the
-// straight line too): kept as MODEL.md §2's formula written out on its own, an independent
+// straight line too): kept as docs/model.md §2's formula written out on its own, an independent
 // oracle for the tests of the path code.
 double tendon_excursion_lever_arm_mm(const AttachmentPoints& a, double reference_angle_deg, double theta_deg);
 

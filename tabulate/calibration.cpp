@@ -17,7 +17,7 @@
 namespace elbow::model {
 namespace {
 
-// MODEL.md §8: the paper's mean fibre stretch at θ₀, α = 0.
+// docs/model.md §8: the paper's mean fibre stretch at θ₀, α = 0.
 double paper_mean_stretch(const std::string& muscle) { return muscle == "biceps" ? 1.146 : 1.071; }
 
 const eq::MuscleTable& paper_muscle(const eq::ForceTable& t, const std::string& muscle) {
@@ -27,7 +27,7 @@ const eq::MuscleTable& paper_muscle(const eq::ForceTable& t, const std::string& 
 }  // namespace
 
 ReferenceState paper_reference_state(const std::string& muscle) {
-  return muscle == "biceps" ? ReferenceState{70.0, 0.8858} : ReferenceState{70.0, 0.29};  // MODEL.md §8
+  return muscle == "biceps" ? ReferenceState{70.0, 0.8858} : ReferenceState{70.0, 0.29};  // docs/model.md §8
 }
 
 double calibration_objective(const Comparison& grid, const Comparison& reference, double target_stretch,
@@ -55,7 +55,7 @@ MuscleKnobs knobs_of(const MuscleConfig& m) {
 }
 
 std::pair<MuscleKnobs, MuscleKnobs> knob_bounds(const std::string& muscle) {
-  // θ_s within 15° of the shortest length (MODEL.md §4): full flexion for the biceps, full
+  // θ_s within 15° of the shortest length (docs/model.md §4): full flexion for the biceps, full
   // extension for the triceps.
   const bool biceps = muscle == "biceps";
   const double theta_lo = biceps ? kThetaMaxDeg - 15.0 : kThetaMinDeg;
@@ -133,7 +133,7 @@ std::ptrdiff_t index_of_value(const std::vector<double>& axis, double v) {
 }
 
 // RMS over θ of model − paper for one column, normalised by the column's largest paper value;
-// a failed point counts as an error of that largest value (MODEL.md §8).
+// a failed point counts as an error of that largest value (docs/model.md §8).
 double column_error(const std::vector<std::pair<double, double>>& model_paper, const std::vector<bool>& ok) {
   double max_paper = 0.0;
   for (const auto& mp : model_paper) max_paper = std::max(max_paper, std::abs(mp.second));

@@ -1,11 +1,11 @@
 #pragma once
-// Calibration of the parametric muscles against the paper (MODEL.md §4, §8). The paper meshed
+// Calibration of the parametric muscles against the paper (docs/model.md §4, §8). The paper meshed
 // the Visible Human; our muscles are parametric, so a small set of knobs per muscle is fitted
 // with NLopt (a global CRS2 stage over the whole box, then BOBYQA from its best point) to
-//   1. the paper's force tables by MODEL.md §8's column metric: e_j = RMS_θ(F − F_paper) /
+//   1. the paper's force tables by docs/model.md §8's column metric: e_j = RMS_θ(F − F_paper) /
 //      max_θ F_paper for every α column, the passive column (α = 0) and the active one
 //      (F(1) − F(0)), on a spread of θ (primary);
-//   2. the reference state of MODEL.md §8 (θ = 70°, α_B = 0.8858, α_T = 0.29) as a term of its
+//   2. the reference state of docs/model.md §8 (θ = 70°, α_B = 0.8858, α_T = 0.29) as a term of its
 //      own: the equilibrium scenarios start there, and the calibration θ need not include it;
 //   3. the mean fibre stretch over muscle tissue at θ₀ = 60°, α = 0 (biceps 1.146, triceps 1.071).
 // The knobs (docs/calibration.md): the stress-free posture θ_s, the fibre slack λ_s, the
@@ -54,7 +54,7 @@ struct Comparison {
   double wall_s = 0.0;
 };
 
-// MODEL.md §8's column metric over the points of a comparison (a θ × α grid): e_j per α column,
+// docs/model.md §8's column metric over the points of a comparison (a θ × α grid): e_j per α column,
 // the passive (α = 0) and active (α = 1 minus α = 0) figures, and the mean of e_j over α ≥ 0.5.
 // A point that did not converge counts as an error of the column's maximum paper force. The
 // passive and active figures are NaN when the grid has no α = 0 or α = 1 column.
@@ -64,7 +64,7 @@ struct ColumnErrors {
 };
 ColumnErrors column_errors(const Comparison& c);
 
-// The shape features of MODEL.md §8 on a comparison's model forces (a θ × α grid).
+// The shape features of docs/model.md §8 on a comparison's model forces (a θ × α grid).
 struct ShapeFeatures {
   int theta_rises = 0;         // places where F rises with θ (biceps: should fall everywhere)
   int alpha_falls = 0;         // places where F falls with rising α (should never)
@@ -89,7 +89,7 @@ Comparison compare_table_with_paper(const eq::ForceTable& table, const std::stri
                                     const eq::ForceTable& paper, const std::vector<double>& theta_deg,
                                     const std::vector<double>& alpha);
 
-// MODEL.md §8: the paper's reference state of one muscle.
+// docs/model.md §8: the paper's reference state of one muscle.
 struct ReferenceState {
   double theta_deg, alpha;
 };
@@ -108,7 +108,7 @@ struct CalibrationOptions {
   bool contact = true;          // solve with muscle–humerus contact (the table's setting)
 };
 
-// f = e_passive² + e_active² + mean_j e_j² (MODEL.md §8 columns, ColumnErrors) + w_ref · r_ref²
+// f = e_passive² + e_active² + mean_j e_j² (docs/model.md §8 columns, ColumnErrors) + w_ref · r_ref²
 // + w_stretch · ((mean muscle-tissue stretch at θ₀ − target) / target)², with r_ref the reference
 // point's relative error (ComparisonPoint; 1 if it failed) and a failed state at θ₀ (NaN
 // stretch) counted as a 100 % stretch miss, never as NaN.

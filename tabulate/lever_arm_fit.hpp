@@ -1,6 +1,6 @@
 #pragma once
 // Calibration of a muscle's line of action (tabulate/line_of_action.hpp) to the paper's lever-arm
-// polynomials (MODEL.md §2, eqs. 25–26): NLopt (Sbplx, several deterministic starts) minimises
+// polynomials (docs/model.md §2, eqs. 25–26): NLopt (Sbplx, several deterministic starts) minimises
 // the largest |l_model − l_paper| over θ = 10…150° in anatomically bounded boxes, with every
 // forearm point of the path kept min_clearance_mm off the wrap cylinder over 10…150° (an exact
 // penalty in the objective; docs/calibration.md, "Lever arms"). The path's ends stay the mesh's attachment centroids; the
@@ -14,7 +14,7 @@
 
 namespace elbow::model {
 
-// Anatomical bounds of the fit (mm, frame of MODEL.md §1; forearm points at θ₀ in the forearm's
+// Anatomical bounds of the fit (mm, frame of docs/model.md §1; forearm points at θ₀ in the forearm's
 // own frame: "along" from the hinge axis down the forearm, "across" anterior of its axis). Via
 // points stay on the muscle's own side of the bones: anterior for the biceps, posterior for the
 // triceps (bounds_for).

@@ -84,7 +84,7 @@ PathState evaluate_path(const MusclePath& path, double reference_angle_deg, doub
   s.wrap_angle_rad = planar.arc_rad;
   s.length_mm = (A - path.origin_mm).norm() + middle + (P - B).norm();  // O→A and B→P move rigidly: constant
   // dB/dθ = e_x × B = (0, −B_z, B_y); a shortest path's length changes by its unit end tangent
-  // dotted into the end's motion, and Δx is constant: dL/dθ = (s/L) t·(e_x × B). MODEL.md §2: l = −dL/dθ.
+  // dotted into the end's motion, and Δx is constant: dL/dθ = (s/L) t·(e_x × B). docs/model.md §2: l = −dL/dθ.
   const Vec2 motion(-B.z(), B.y());
   s.lever_arm_mm = -(planar.length / middle) * planar.end_tangent.dot(motion);
   return s;

@@ -1,7 +1,6 @@
 #pragma once
 // The length and lever arm of a muscle's line of action that may wrap around a cylinder fixed
-// to the humerus, as OpenSim's wrap objects do. A documented deviation from MODEL.md §2, which
-// defines L as the straight line between the attachment points (docs/calibration.md, "Lever
+// to the humerus, as OpenSim's wrap objects do (docs/model.md §2; docs/calibration.md, "Lever
 // arms"); without a [<muscle>.line_of_action] table the path is that straight line. The path: origin O → humerus via point H
 // → shortest path around the cylinder → forearm via point F → insertion P. O, H and the
 // cylinder stay with the humerus; F and P are given at θ₀ and turn with the forearm by

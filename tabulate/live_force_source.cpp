@@ -30,7 +30,7 @@ bool fill_line(const std::vector<double>& x, std::vector<double>& y, const std::
   return true;
 }
 
-// The model's lever arms (MODEL.md §2): the paper's polynomials, or the tendon-excursion lever
+// The model's lever arms (docs/model.md §2): the paper's polynomials, or the tendon-excursion lever
 // arms of its geometry sampled on the table's θ axis and every whole degree of [10°, 150°], so
 // that a live query off the table's grid still has them (on the default 1° grid this is the
 // tabulator's own axis, and the numbers are the table's).

@@ -75,7 +75,7 @@ class LiveForceSource final : public eq::ForceSource {
   std::array<eq::BicubicSurface, 2> jacobian_;   // the table with holes filled, for slopes only
   std::array<eq::BicubicSurface, 2> moment_jacobian_;  // the same for the hinge moments (empty without them)
   std::unique_ptr<const LoadedModel> model_;     // stable address: MuscleModel keeps a reference
-  eq::LeverArms levers_;                         // the model's own (MODEL.md §2)
+  eq::LeverArms levers_;                         // the model's own (docs/model.md §2)
   Mode mode_;
   mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
   mutable std::array<std::map<std::pair<double, double>, LiveValues>, 2> cache_;  // (θ, α) → live values

@@ -185,10 +185,10 @@ fe::MuscleParams read_material(Section& s) {
   m.nu_desc = s.number("nu_desc", 1e-6, 100.0);
   m.lambda_opt = s.number("lambda_opt", 0.1, 10.0);
   m.S_max_MPa = s.number("S_max_MPa", 0.0, 100.0);
-  // MODEL.md §4: fibres may start slack in the stress-free mesh, never pre-stretched.
+  // docs/model.md §4: fibres may start slack in the stress-free mesh, never pre-stretched.
   if (s.has("lambda_pre"))
     s.fail("lambda_pre", "is no longer a key: each muscle is meshed stress-free at [<muscle>.geometry] "
-                         "stress_free_angle_deg, with fibre_slack in [0.8, 1] (MODEL.md §4)");
+                         "stress_free_angle_deg, with fibre_slack in [0.8, 1] (docs/model.md §4)");
   m.fibre_slack_M = s.number("fibre_slack", 0.8, 1.0);
   m.connective_share_M = s.number("connective_tissue_share", 0.0, 0.9);
   s.finish();

@@ -32,7 +32,7 @@ struct MuscleGeometry {
   Vec3 insertion_mm;         // centre of the insertion area at θ₀ (moves with the forearm)
   Vec3 belly_control_mm;     // control point of the quadratic centreline between the two
   // θ_s: the posture in which the muscle is meshed and stress-free, near its shortest length
-  // (MODEL.md §4); the mesh's insertion area is insertion_mm carried there by R_x(θ_s − θ₀).
+  // (docs/model.md §4); the mesh's insertion area is insertion_mm carried there by R_x(θ_s − θ₀).
   double stress_free_angle_deg;
   std::array<double, 2> belly_half_axes_mm;   // cross-section semi-axes in the belly (medial–lateral, depth)
   std::array<double, 2> tendon_half_axes_mm;  // semi-axes at both tendon ends
@@ -40,7 +40,7 @@ struct MuscleGeometry {
   double insertion_tendon_fraction;  // ... at the insertion
   double transition_fraction;        // γ^M ramps 0 → 1 over this share next to each tendon
   double head_split_fraction;        // proximal share split into two heads with fat between (0: none)
-  bool aponeurosis;                  // central third of the section along the belly has γ^M = 0.99 (MODEL.md §6)
+  bool aponeurosis;                  // central third of the section along the belly has γ^M = 0.99 (docs/model.md §6)
   double pennation_deg;              // fibres rotated +/− this on the medial / lateral side
   std::array<int, 3> cells;          // elements across (medial–lateral), across (depth), along
   TissueZones tissue_zones = TissueZones::element_centres;  // optional key; absent: element centres
@@ -64,9 +64,8 @@ struct WrapCylinder {
   double radius_mm;
 };
 
-// The muscle's line of action for lever arms — a documented deviation from MODEL.md §2, whose L
-// is the straight line between the attachment points (docs/calibration.md) — like an OpenSim path with wrap
-// objects: origin centroid → humerus via point → around the wrap cylinder → forearm via point
+// The muscle's line of action for lever arms (docs/model.md §2, docs/calibration.md), like an OpenSim
+// path with wrap objects: origin centroid → humerus via point → around the wrap cylinder → forearm via point
 // → insertion centroid; every part between the two centroids is optional. Calibrated to the
 // paper's polynomials (docs/calibration.md), it does not enter the FE solves.
 struct LineOfAction {
@@ -76,7 +75,7 @@ struct LineOfAction {
 };
 
 struct MuscleConfig {
-  fe::MuscleParams material;  // Table 1, fibre slack λ_s, connective share (MODEL.md §3–4)
+  fe::MuscleParams material;  // Table 1, fibre slack λ_s, connective share (docs/model.md §3–4)
   MuscleGeometry geometry;
   std::optional<LineOfAction> line_of_action;  // none: straight line between the attachment centroids
 };
@@ -96,10 +95,10 @@ struct SolverConfig {
 enum class LeverArmSource { model_geometry, paper_polynomial };
 
 struct ModelConfig {
-  double reference_angle_deg;  // θ₀, where every scenario starts and insertion_mm is given (MODEL.md §1)
+  double reference_angle_deg;  // θ₀, where every scenario starts and insertion_mm is given (docs/model.md §1)
   double forearm_length_mm;    // L_F
   LeverArmSource lever_arm_source;
-  fe::HumerusParams humerus;  // the rigid bone the muscles touch (MODEL.md §5–6)
+  fe::HumerusParams humerus;  // the rigid bone the muscles touch (docs/model.md §5–6)
   ContactConfig contact;
   SolverConfig solver;
   MuscleConfig biceps, triceps;

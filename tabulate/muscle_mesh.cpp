@@ -33,10 +33,10 @@ PointZone zone_of(const MuscleGeometry& g, double s, bool centre_band, bool apon
   PointZone z;
   z.gamma_M = z.gamma_M_fibre = muscle_fraction_at(g, s);
   if (centre_band && s < g.head_split_fraction) {
-    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (MODEL.md §3)
+    z.gamma_ST = 1;  // fat between the proximal heads, muscle's c1, c2 (docs/model.md §3)
     z.gamma_M = 1.0;
   } else if (g.aponeurosis && aponeurosis_row) {
-    z.gamma_M = std::min(z.gamma_M, 0.99);  // MODEL.md §6: aponeurosis row
+    z.gamma_M = std::min(z.gamma_M, 0.99);  // docs/model.md §6: aponeurosis row
   }
   z.pennation_side = pennation_side;
   return z;
@@ -54,7 +54,7 @@ PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre)
 // The zones as regions of the body's logical coordinates (r1 medial–lateral, r2 depth, s along,
 // each in [0, 1]), so that they stay put under refinement: the fat between the proximal heads
 // and the aponeurosis are the central third across (the central element of the default 3-cell
-// section, MODEL.md §6), and γ^M follows its smooth ramp along s.
+// section, docs/model.md §6), and γ^M follows its smooth ramp along s.
 PointZone zone_at(const MuscleGeometry& g, double r1, double r2, double s) {
   constexpr double third = 1.0 / 3.0;
   const bool centre_band = std::abs(r1 - 0.5) < 0.5 * third;
@@ -133,7 +133,7 @@ MuscleMesh build_muscle_mesh(const MuscleGeometry& g) {
           t.gamma_M[q] = z.gamma_M;
           t.gamma_ST[q] = z.gamma_ST;
           // Bipennate fibres: rotate the axial fibre about the local depth direction.
-          // Pennation is a property of the muscle fibres (MODEL.md §6); the tendons' collagen
+          // Pennation is a property of the muscle fibres (docs/model.md §6); the tendons' collagen
           // runs along the axis, so the angle fades with γ^M (inclined tendon fibres would let
           // the tendon stretch by shearing its soft matrix).
           const double angle = z.pennation_side * pennation * z.gamma_M_fibre;

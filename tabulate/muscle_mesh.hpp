@@ -1,5 +1,5 @@
 #pragma once
-// Parametric muscle meshes (MODEL.md §6): a hex27 body swept along a quadratic centreline
+// Parametric muscle meshes (docs/model.md §6): a hex27 body swept along a quadratic centreline
 // from the origin area to the insertion area at θ₀, with tendon → transition → muscle
 // zones (γ^M), fat between proximal heads (γ^ST = 1), an optional aponeurosis row
 // (γ^M = 0.99) and fibres along the axis, rotated ± the pennation angle either side of it.
@@ -27,7 +27,7 @@ double muscle_fraction_at(const MuscleGeometry& g, double s);
 
 MuscleMesh build_muscle_mesh(const MuscleGeometry& g);
 // The mesh a muscle model solves on: swept with its insertion area at the stress-free posture
-// θ_s, i.e. insertion_mm (given at θ₀) carried by R_x(θ_s − θ₀) (MODEL.md §1, §4).
+// θ_s, i.e. insertion_mm (given at θ₀) carried by R_x(θ_s − θ₀) (docs/model.md §1, §4).
 MuscleMesh build_stress_free_mesh(const MuscleGeometry& g, double reference_angle_deg);
 
 }  // namespace elbow::model

@@ -55,13 +55,13 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
       mesh_(build_stress_free_mesh(muscle_.geometry, config.reference_angle_deg)),
       theta_deg_(muscle_.geometry.stress_free_angle_deg) {
   std::vector<fe::DirichletSet> sets{{mesh_.origin_nodes}, {mesh_.insertion_nodes}};
-  // The mesh is stress-free at θ_s, α = 0 with the slack fibres (MODEL.md §4): U = 0 is the
+  // The mesh is stress-free at θ_s, α = 0 with the slack fibres (docs/model.md §4): U = 0 is the
   // converged start, with nothing to ramp in.
   solver_ = std::make_unique<fe::StaticSolver>(mesh_.mesh, sets, fe::MuscleLaw(muscle_.material, 0.0),
                                                config.solver.newton);
   if (contact && config.contact.enabled) {
     humerus_ = std::make_unique<fe::HumerusBone>(config.humerus);
-    // MODEL.md §5: only the lateral surface can touch the bone; the end faces are attached.
+    // docs/model.md §5: only the lateral surface can touch the bone; the end faces are attached.
     const std::vector<fe::GridFace> lateral{fe::GridFace::xi_min, fe::GridFace::xi_max, fe::GridFace::eta_min,
                                             fe::GridFace::eta_max};
     std::vector<fe::BoundaryFace> faces = fe::grid_boundary_faces(mesh_.mesh, lateral);
@@ -81,7 +81,7 @@ MuscleModel::MuscleModel(const ModelConfig& config, const std::string& muscle, b
 }
 
 fe::Load MuscleModel::load_at(double theta_deg, double alpha) const {
-  // MODEL.md §1/§5: insertion carried by the forearm, x = R_x(θ − θ_s) X about the hinge.
+  // docs/model.md §1/§5: insertion carried by the forearm, x = R_x(θ − θ_s) X about the hinge.
   const double turn = (theta_deg - muscle_.geometry.stress_free_angle_deg) * deg;
   return fe::Load{{fe::identity_map(), fe::rigid_motion(Vec3::UnitX(), turn, Vec3::Zero(), Vec3::Zero())},
                   fe::MuscleLaw(muscle_.material, alpha)};

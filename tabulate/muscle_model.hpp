@@ -1,7 +1,7 @@
 #pragma once
 // One muscle of the upper-limb model driven by the elbow angle θ and activation α
-// (MODEL.md §5): origin area fixed, insertion area moved rigidly by R_x(θ − θ_s) about the
-// hinge axis from the muscle's stress-free posture θ_s (MODEL.md §4). A state is reached by
+// (docs/model.md §5): origin area fixed, insertion area moved rigidly by R_x(θ − θ_s) about the
+// hinge axis from the muscle's stress-free posture θ_s (docs/model.md §4). A state is reached by
 // continuation from the current one (initially the stress-free mesh itself at θ_s, α = 0),
 // warm-starting each step.
 #include <chrono>
@@ -23,7 +23,7 @@ struct MuscleState {
   Vec3 reaction_N = Vec3::Zero();  // force the muscle exerts on the forearm (−Σ insertion reactions)
   double force_N = 0.0;            // its norm: the paper's muscle force
   double hinge_moment_Nmm = 0.0;   // moment of that force system about +e_x (positive = flexion)
-  // MODEL.md §5 contact outputs (zero when contact is off).
+  // docs/model.md §5 contact outputs (zero when contact is off).
   double contact_force_N = 0.0;            // norm of the resultant contact force
   double contact_normal_integral_N = 0.0;  // ∫ |t| over the muscle surface
   Vec3 contact_resultant_N = Vec3::Zero();  // the humerus' force on the muscle
@@ -58,7 +58,7 @@ class MuscleModel {
   // than restart_at, but what follows then also depends on what this model solved before
   // (the caller keeps that order fixed).
   void continue_from(const Eigen::VectorXd& U, double theta_deg, double alpha);
-  // θ_s of this muscle: where its mesh is stress-free and every walk starts (MODEL.md §4).
+  // θ_s of this muscle: where its mesh is stress-free and every walk starts (docs/model.md §4).
   double stress_free_angle_deg() const { return muscle_.geometry.stress_free_angle_deg; }
 
   const ModelConfig& config() const { return config_; }

@@ -27,7 +27,7 @@ PAPER_ITERATIONS = [4, 6, 7]
 
 
 def moment_curve(engine, theta_deg, alpha_b, alpha_t, force_N):
-    """M(theta) by MODEL.md §1: M = B l_B + T l_T + F l_F = l_F (F - F*), F* the force in
+    """M(theta) by docs/model.md §1: M = B l_B + T l_T + F l_F = l_F (F - F*), F* the force in
     equilibrium at theta (Engine.state, paper eq. 35)."""
     states = [engine.state(th, alpha_b, alpha_t) for th in theta_deg]
     return np.array([s.lever_arms_mm["force"] * (force_N - s.force_N) for s in states])

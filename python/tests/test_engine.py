@@ -9,7 +9,7 @@ import pytest
 import elbow
 from conftest import TABLE5_CSV, cli_json, cli_json_lines, run_cli, without
 
-REF = dict(theta_deg=70.0, alpha_b=0.8858, alpha_t=0.29)  # MODEL.md §8, the paper's reference state
+REF = dict(theta_deg=70.0, alpha_b=0.8858, alpha_t=0.29)  # docs/model.md §8, the paper's reference state
 
 
 @pytest.fixture(scope="module")

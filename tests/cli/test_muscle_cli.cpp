@@ -33,7 +33,7 @@ TEST(MuscleCli, LeverArmsListThePaperPolynomialsBesideTheModel) {
   ASSERT_EQ(j["rows"].size(), 29u);  // 10..150 by 5
   const auto& at70 = j["rows"][12];
   EXPECT_DOUBLE_EQ(at70["theta_deg"].get<double>(), 70.0);
-  // MODEL.md §2 at 70°: l_B = 40.2, l_T = −25.5 mm (polynomials, eqs. 25–26).
+  // docs/model.md §2 at 70°: l_B = 40.2, l_T = −25.5 mm (polynomials, eqs. 25–26).
   EXPECT_NEAR(at70["paper_biceps_mm"].get<double>(), 40.19, 0.01);
   EXPECT_NEAR(at70["paper_triceps_mm"].get<double>(), -25.49, 0.01);
   // The model's own lever arms: a flexor and an extensor at 70°.

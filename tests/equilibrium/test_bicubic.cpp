@@ -95,7 +95,7 @@ TEST(Bicubic, TrustFollowsTheStencilAndTheGrid) {
 
 TEST(LeverArms, PaperPolynomialsAtSeventyDegrees) {
   const auto l = LeverArms::paper_polynomial().evaluate(70.0);
-  EXPECT_NEAR(l.triceps_mm, -25.5, 0.05);  // MODEL.md §2
+  EXPECT_NEAR(l.triceps_mm, -25.5, 0.05);  // docs/model.md §2
   EXPECT_NEAR(l.biceps_mm, 40.2, 0.05);
   EXPECT_NEAR(-l.force_mm, 265.5, 0.05);
   const double h = 1e-5;

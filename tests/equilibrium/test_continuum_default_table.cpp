@@ -47,7 +47,7 @@ double hinge_moment_Nmm(const ForceTable& t, const MuscleTable& m, double theta_
 }
 
 double lever_F_mm(const ForceTable& t, double theta_deg) {
-  return -t.lever_arms.forearm_length_mm * std::sin(theta_deg * std::numbers::pi / 180.0);  // MODEL.md §1
+  return -t.lever_arms.forearm_length_mm * std::sin(theta_deg * std::numbers::pi / 180.0);  // docs/model.md §1
 }
 
 double continuum_M(const ForceTable& t, double theta_deg, double ab, double at, double F) {

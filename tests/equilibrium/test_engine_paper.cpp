@@ -1,4 +1,4 @@
-// Every scenario on the paper's own force tables (MODEL.md §8): reference state, Tables 2–5,
+// Every scenario on the paper's own force tables (docs/model.md §8): reference state, Tables 2–5,
 // |M| ≤ ε for every converged answer, and agreement between the four methods.
 #include <gtest/gtest.h>
 
@@ -38,8 +38,8 @@ TEST(EnginePaper, ReferenceState) {
   const Engine e = paper_engine();
   const Answer a = e.state({70.0, 0.8858, 0.29}, {});
   EXPECT_NEAR(a.force_N, 22.0, 0.05);        // paper: F̄ = 22.0 N
-  EXPECT_NEAR(a.biceps_force_N, 451.8, 0.2);  // MODEL.md §8: 451.8 N by interpolation
-  EXPECT_NEAR(a.triceps_force_N, 483.1, 0.2); // MODEL.md §8: 483.1 N by interpolation
+  EXPECT_NEAR(a.biceps_force_N, 451.8, 0.2);  // docs/model.md §8: 451.8 N by interpolation
+  EXPECT_NEAR(a.triceps_force_N, 483.1, 0.2); // docs/model.md §8: 483.1 N by interpolation
   EXPECT_NEAR(a.triceps_lever_mm, -25.5, 0.05);
   EXPECT_NEAR(a.biceps_lever_mm, 40.2, 0.05);
   EXPECT_NEAR(a.force_lever_mm, -265.5, 0.05);
@@ -59,7 +59,7 @@ TEST(EnginePaper, Table4ForwardBackToSeventyDegrees) {
     const Answer a = e.forward({0.8858, 0.29, F}, o);
     expect_equilibrium(a);
     EXPECT_NEAR(a.theta_deg, 70.0, 1e-4) << method_name(m);
-    EXPECT_LT(a.slope, 0.0);  // stable: dM/dθ < 0 in MODEL.md §1's sign
+    EXPECT_LT(a.slope, 0.0);  // stable: dM/dθ < 0 in docs/model.md §1's sign
   }
   SolveOptions s = opts(Method::secant);
   s.history = true;

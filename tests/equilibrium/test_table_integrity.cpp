@@ -1,5 +1,5 @@
 // Table files against hostile or damaged input: schema v2's checksums, shapes checked before
-// allocation, the domain rules of MODEL.md §9, schema v1 still read, string attributes that
+// allocation, the domain rules of docs/model.md §9, schema v1 still read, string attributes that
 // once crashed libhdf5.
 #include <gtest/gtest.h>
 

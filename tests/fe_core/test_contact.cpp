@@ -165,7 +165,7 @@ TEST(Contact, FaceKernelMatchesFiniteDifferences) {
       {"cylinder", cylinder, partly_penetrating_face(rng, cylinder, Vec3::Zero(), Mat3::Identity(), -0.1), true},
       {"plane", plane, partly_penetrating_face(rng, plane, Vec3::Zero(), Mat3::Identity(), -0.2), false},
       {"humerus fillet", humerus, partly_penetrating_face(rng, humerus, Vec3(1.0, 0.0, 11.0), to_posterior, 9.45), true}};
-  // δ = 0: MODEL.md §5's law; δ = 0.3 mm: most active points are inside the cubic onset.
+  // δ = 0: docs/model.md §5's law; δ = 0.3 mm: most active points are inside the cubic onset.
   for (const double onset_mm : {0.0, 0.3})
   for (const Case& c : cases) {
     const KernelCheck k = check_kernel(c.bone, {eps, onset_mm}, X, c.x);
@@ -194,7 +194,7 @@ TEST(Contact, FaceKernelMatchesFiniteDifferences) {
 
 TEST(Contact, PenaltyOnsetIsSmoothAndExactPastTheOnset) {
   const double d = 0.1;
-  // Past δ the law is MODEL.md §5's τ = g (energy shifted by a constant only).
+  // Past δ the law is docs/model.md §5's τ = g (energy shifted by a constant only).
   for (const double g : {0.1, 0.25, 1.0}) {
     const PenaltyResponse r = penalty_response(g, d), plain = penalty_response(g, 0.0);
     EXPECT_DOUBLE_EQ(r.tau_mm, g);

@@ -25,7 +25,7 @@ const Tissue kTissues[] = {
 
 double frob(const Mat3& A) { return A.norm(); }
 
-// Independent force–length relation for the closed-form checks (MODEL.md §3).
+// Independent force–length relation for the closed-form checks (docs/model.md §3).
 double f_ref(const MuscleParams& p, double l) {
   const bool asc = l <= p.lambda_opt;
   const double dW = asc ? p.dW_asc : p.dW_desc, nu = asc ? p.nu_asc : p.nu_desc;
@@ -138,7 +138,7 @@ std::vector<Case> make_cases() {
     for (const double pre : {1.0, 1.2, 0.85}) {
       MuscleParams p = biceps ? MuscleParams::biceps() : MuscleParams::triceps();
       p.fibre_slack_M = pre;
-      if (pre < 1.0) p.connective_share_M = 0.3;  // slack fibres with connective tissue (MODEL.md §4)
+      if (pre < 1.0) p.connective_share_M = 0.3;  // slack fibres with connective tissue (docs/model.md §4)
       const double lo = p.lambda_opt;
       // λ < 1; between 1 and λ_opt; just below, at and just above λ_opt; far on the descending limb.
       const double lambdas[] = {0.8, 1.12, 0.97 * lo, lo, 1.04 * lo, 1.6};
@@ -401,7 +401,7 @@ TEST(MaterialLaw, UniaxialMatchesClosedForms) {
   EXPECT_NEAR(t.sigma_passive_MPa, 9.795515454973e-03, 1e-14);
 }
 
-// MODEL.md §4: the connective tissue is isotropic tissue in parallel with the fibres, so a share s
+// docs/model.md §4: the connective tissue is isotropic tissue in parallel with the fibres, so a share s
 // scales both fibre terms of muscle tissue by 1 − s γM and leaves the matrix and tendon alone.
 TEST(MaterialLaw, ConnectiveShareScalesTheFibreTermsOnly) {
   MuscleParams p = MuscleParams::biceps();
@@ -424,7 +424,7 @@ TEST(MaterialLaw, ConnectiveShareScalesTheFibreTermsOnly) {
 }
 
 // λ_s < 1: the fibres of the stress-free mesh are slack, so a muscle point carries no fibre
-// stress until its stretch reaches 1/λ_s, and then exactly the law at λ = λ_s L (MODEL.md §3–4).
+// stress until its stretch reaches 1/λ_s, and then exactly the law at λ = λ_s L (docs/model.md §3–4).
 TEST(MaterialLaw, SlackFibresCarryNothingUntilTaut) {
   MuscleParams p = MuscleParams::triceps();
   p.fibre_slack_M = 0.9;

@@ -17,7 +17,7 @@ using namespace elbow::fe::fixtures;
 namespace {
 
 // Closed form of the uniaxial, laterally free, incompressible Cauchy stress along the fibre
-// of muscle tissue stretched by L (MODEL.md §3–4): Mooney–Rivlin at L, and (1 − s) times
+// of muscle tissue stretched by L (docs/model.md §3–4): Mooney–Rivlin at L, and (1 − s) times
 // Markert + α S_max f at the fibre stretch λ = λ_s L (σ = λ dΨ/dλ through the chain rule).
 double uniaxial_sigma_closed_form(const MuscleParams& m, double alpha, double L) {
   const double iso = 2.0 * (L * L - 1.0 / L) * (m.c1_M_MPa + m.c2_M_MPa / L);
@@ -53,7 +53,7 @@ NewtonOptions exact_linear_solves() {
 
 // A pure-muscle block stretched along its fibres with symmetry conditions on three faces:
 // the reaction equals σ(λ)·A_current, and J = 1 at every Gauss point. With taut fibres
-// (λ_s = 1) this is MODEL.md §3's law itself; with slack fibres and connective tissue, §4's.
+// (λ_s = 1) this is docs/model.md §3's law itself; with slack fibres and connective tissue, §4's.
 TEST(StaticSolver, HomogeneousUniaxialStretchMatchesClosedForm) {
   const Vec3 size(5.0, 4.0, 10.0);
   MuscleParams slack = MuscleParams::biceps();

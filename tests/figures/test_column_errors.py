@@ -1,4 +1,4 @@
-"""MODEL.md §8 column errors against a case computed by hand."""
+"""docs/model.md §8 column errors against a case computed by hand."""
 import math
 
 import numpy as np

@@ -170,7 +170,7 @@ def test_fig10_vtu_carries_the_contact_change_per_cell(png_out, field_table):
 
 def test_fig12_series_is_the_papers_table5(png_out):
     rows = read_csv(os.path.join(png_out, "fig12_series.csv"))
-    # MODEL.md §8, Table 5 on the paper's own tables; 0.02 deg is what interpolating them gives
+    # docs/model.md §8, Table 5 on the paper's own tables; 0.02 deg is what interpolating them gives
     # (tests/equilibrium/test_engine_paper.cpp, Table5SeriesAngles).
     assert [float(r["theta_deg"]) for r in rows] == pytest.approx([57.469, 38.273, 50.097], abs=0.02)
     for r in rows:  # moment balance with the paper polynomials (the imported table's lever arms)

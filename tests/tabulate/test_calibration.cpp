@@ -87,7 +87,7 @@ Comparison small_grid(double passive_offset_N, double active_offset_N, bool fail
 
 }  // namespace
 
-// MODEL.md §8 by hand: e_j = RMS_θ(F − F_paper) / max_θ F_paper; active = the α = 1 column minus
+// docs/model.md §8 by hand: e_j = RMS_θ(F − F_paper) / max_θ F_paper; active = the α = 1 column minus
 // the α = 0 one, normalised by its own largest paper value (300 N here).
 TEST(Calibration, ColumnMetricIsTheSpecificationsByHand) {
   const ColumnErrors e = column_errors(small_grid(30.0, -15.0));

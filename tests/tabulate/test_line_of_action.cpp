@@ -1,5 +1,5 @@
 // Lines of action for the lever arms (tabulate/line_of_action.hpp; a documented deviation from
-// MODEL.md §2's straight line): the straight case is the old formula, a cylinder on the hinge axis
+// docs/model.md §2's straight line): the straight case is the old formula, a cylinder on the hinge axis
 // gives its radius with the muscle's sign, the wrapped length is tangent + arc + tangent, the
 // analytic lever arm is −dL/dθ of the path length, the path is checked over 10–150° when the
 // model is parsed, and the shipped model stays close to the paper's polynomials (goal: 2 mm).

@@ -86,7 +86,7 @@ double direct_force_N(const char* muscle, double theta_deg, double alpha) {
   return s.force_N;
 }
 
-// MODEL.md §1 with direct FE forces and the paper's lever arms (the coarse model's source).
+// docs/model.md §1 with direct FE forces and the paper's lever arms (the coarse model's source).
 double direct_moment_Nmm(double theta_deg, double alpha_b, double alpha_t, double force_N) {
   const eq::LeverArmSample l =
       eq::LeverArms::paper_polynomial(coarse().model.config.forearm_length_mm).evaluate(theta_deg);
@@ -346,7 +346,7 @@ TEST(LiveEquilibrium, ContinuumBalanceOnLiveFeAgreesWithTheTables) {
   model::MuscleModel b(c.model.config, "biceps"), tr(c.model.config, "triceps");
   const model::MuscleState sb = b.solve(a.theta_deg, kAlphaB), st = tr.solve(a.theta_deg, kAlphaT);
   ASSERT_TRUE(sb.converged && st.converged);
-  const double lF = -c.model.config.forearm_length_mm * std::sin(a.theta_deg * std::numbers::pi / 180.0);  // MODEL.md §1
+  const double lF = -c.model.config.forearm_length_mm * std::sin(a.theta_deg * std::numbers::pi / 180.0);  // docs/model.md §1
   EXPECT_LE(std::abs(sb.hinge_moment_Nmm + st.hinge_moment_Nmm + F * lF),
             1e-3 + 1e-6 * (std::abs(sb.hinge_moment_Nmm) + std::abs(st.hinge_moment_Nmm)));
   std::printf("[ live     ] continuum forward: table %.6f deg, live %.6f deg (diff %.2e), %d live evaluations\n",

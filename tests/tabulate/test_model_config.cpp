@@ -66,7 +66,7 @@ TEST(ModelConfig, EveryErrorClassNamesTheKey) {
   EXPECT_THROW(load_model_config("/nonexistent/upper_limb.toml"), elbow::InputError);
 }
 
-// MODEL.md §4: the stress-free posture, the fibre slack and the connective share are required
+// docs/model.md §4: the stress-free posture, the fibre slack and the connective share are required
 // per muscle and bounded; the pre-stretch key of the old reading is refused with what replaced it.
 TEST(ModelConfig, StressFreeStateKeysAreRequiredAndChecked) {
   const LoadedModel shipped = parse_model_config(default_text(), "a.toml");

@@ -93,7 +93,7 @@ TEST(MuscleMesh, OnTheDefaultMeshBothZoneRulesPutFatAponeurosisAndPennationInThe
   const ModelConfig c = load_model_config(default_model_path()).config;
   for (const MuscleConfig* m : {&c.biceps, &c.triceps}) {
     MuscleGeometry g = m->geometry;
-    g.pennation_deg = 15.0;  // MODEL.md §6's bipennate fibres, so that the sides are checked too
+    g.pennation_deg = 15.0;  // docs/model.md §6's bipennate fibres, so that the sides are checked too
     // The shipped head splits end on an element face (4/16, 5/16), where both rules agree.
     const MuscleMesh a = build_muscle_mesh(with_cells(g, g.cells, TissueZones::gauss_points));
     const MuscleMesh b = build_muscle_mesh(with_cells(g, g.cells, TissueZones::element_centres));

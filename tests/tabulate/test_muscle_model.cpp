@@ -34,7 +34,7 @@ TEST(MuscleModel, CoarseBicepsAndTricepsSolveAtSeventyDegrees) {
   const MuscleState b = biceps.solve(70.0, 0.8858);
   ASSERT_TRUE(b.converged) << b.failure;
   EXPECT_DOUBLE_EQ(biceps.theta_deg(), 70.0);
-  // A flexor: positive moment about +e_x (MODEL.md §1); its force points from the
+  // A flexor: positive moment about +e_x (docs/model.md §1); its force points from the
   // insertion towards the origin (up the arm).
   EXPECT_GT(b.hinge_moment_Nmm, 0.0);
   EXPECT_GT(b.reaction_N[2], 0.0);
@@ -57,7 +57,7 @@ TEST(MuscleModel, CoarseBicepsAndTricepsSolveAtSeventyDegrees) {
   EXPECT_EQ(t2.fibre_stretch.size(), std::size_t(24 * 27));
 }
 
-// MODEL.md §4: each muscle is meshed stress-free at its own θ_s. Walked from there to θ₀ it is
+// docs/model.md §4: each muscle is meshed stress-free at its own θ_s. Walked from there to θ₀ it is
 // stretched and pulls; walked back to θ_s it carries nothing again (an elastic body returns to
 // its stress-free state), and its fibres have exactly the slack λ_s there.
 TEST(MuscleModel, StressFreeAtThetaSAndPullingAtThetaZero) {
@@ -107,7 +107,7 @@ TEST(MuscleModel, FailedRestartIsNotAConvergedState) {
   EXPECT_TRUE(again.converged) << again.failure;
 }
 
-// MODEL.md §6/§8: the triceps wraps the distal humerus in flexion; the biceps is clear of
+// docs/model.md §6/§8: the triceps wraps the distal humerus in flexion; the biceps is clear of
 // the bone at 90°. Contact off gives no contact force and a different muscle force.
 TEST(MuscleModel, TricepsWrapsTheHumerusInFlexionBicepsIsFreeAtNinety) {
   const ModelConfig config = coarse_model();
