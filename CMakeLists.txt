@@ -53,6 +53,18 @@ foreach(lib umfpack cholmod amd colamd suitesparseconfig)
   list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
 endforeach()
 
+include(GNUInstallDirs)
+# The shipped data files (common/data_files.hpp): linked into build/share/elbow, so that the
+# build tree finds them the way an installed copy finds PREFIX/share/elbow.
+set(ELBOW_DATA_FILES data/upper_limb.toml data/elbow_table.h5 data/table5_series.csv tests/data/paper_force_tables.csv)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/elbow)
+foreach(f ${ELBOW_DATA_FILES})
+  get_filename_component(name ${f} NAME)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${f} ${CMAKE_BINARY_DIR}/share/elbow/${name} SYMBOLIC)
+endforeach()
+install(FILES ${ELBOW_DATA_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/elbow COMPONENT runtime)
+
+add_subdirectory(common)
 add_subdirectory(fe_core)
 add_subdirectory(equilibrium)
 add_subdirectory(tabulate)

@@ -4,8 +4,6 @@
 set(ELBOW_FRONTEND_SOURCES force_setup.cpp solve_backend.cpp muscle_force.cpp)
 add_library(elbow_frontend STATIC ${ELBOW_FRONTEND_SOURCES})
 target_link_libraries(elbow_frontend PUBLIC elbow_fe elbow_equilibrium elbow_model nlohmann_json::nlohmann_json)
-# The shipped default force table (`elbow tabulate --out data/elbow_table.h5`), used when no --table is given.
-target_compile_definitions(elbow_frontend PRIVATE ELBOW_DEFAULT_TABLE="${PROJECT_SOURCE_DIR}/data/elbow_table.h5")
 
 # The `elbow` command-line program: one thin file per group of subcommands.
 file(GLOB ELBOW_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
@@ -13,5 +11,4 @@ list(TRANSFORM ELBOW_FRONTEND_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(REMOVE_ITEM ELBOW_APP_SOURCES ${ELBOW_FRONTEND_SOURCES})
 add_executable(elbow ${ELBOW_APP_SOURCES})
 target_link_libraries(elbow PRIVATE elbow_frontend elbow_service CLI11::CLI11)
-target_compile_definitions(elbow PRIVATE ELBOW_PAPER_TABLES="${PROJECT_SOURCE_DIR}/tests/data/paper_force_tables.csv"
-                                         ELBOW_TABLE5_SERIES="${PROJECT_SOURCE_DIR}/data/table5_series.csv")
+install(TARGETS elbow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

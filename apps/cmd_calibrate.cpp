@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "common/data_files.hpp"
 #include "equilibrium/output_file.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "fe_core/errors.hpp"
@@ -25,8 +26,8 @@ namespace elbow::app {
 namespace {
 
 struct CalibrateOptions {
-  std::string model = model::default_model_path();
-  std::string paper = ELBOW_PAPER_TABLES;
+  std::string model = shipped_file_or_empty(kDefaultModelFile);  // empty: resolved (or refused) when run
+  std::string paper = shipped_file_or_empty(kPaperTablesFile);
   std::vector<std::string> muscles{"biceps", "triceps"};
   int max_evaluations = 16;
   int global_evaluations = model::CalibrationOptions{}.global_evaluations;
@@ -232,6 +233,8 @@ void register_calibrate_command(CLI::App& app) {
       throw InputError("--cylinder-only and --starts need --lever-arms");
     if (opt->lever_arms && (opt->check || !opt->table.empty())) throw InputError("--lever-arms cannot be combined with --check");
     if (opt->starts < 1) throw InputError("--starts must be at least 1");
+    if (opt->model.empty()) opt->model = model::default_model_path();
+    if (opt->paper.empty()) opt->paper = shipped_file(kPaperTablesFile);
     if (opt->lever_arms) {
       // Read without the lines of action being refitted (the fit does not use them): a path the
       // model checks reject can be refitted; the write-back starts from the file's own text.

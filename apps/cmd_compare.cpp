@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "common/data_files.hpp"
 #include "apps/force_setup.hpp"
 #include "equilibrium/csv_table.hpp"
 #include "equilibrium/effective_lever_arms.hpp"
@@ -336,7 +337,7 @@ void register_compare_command(CLI::App& app) {
     SolveOptions lo = to;
     lo.tol_Nmm = f->tol_Nmm.value_or(kLiveTol_Nmm);
     if (!(lo.tol_Nmm > 0.0) || !std::isfinite(lo.tol_Nmm)) throw InputError("--tol must be > 0");
-    const std::vector<SeriesStep> table5 = read_series(ELBOW_TABLE5_SERIES);
+    const std::vector<SeriesStep> table5 = read_series(shipped_file(kTable5SeriesFile));
     const ForceSetup setup = load_force_setup({f->table, f->model, true});
     const auto table = table_engine(setup);
     const PredictorCorrector live(table, live_engine(setup));

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "common/data_files.hpp"
 #include "apps/muscle_force.hpp"
 #include "fe_core/errors.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -25,7 +26,7 @@ struct MuscleForceOptions {
 
 void register_muscle_commands(CLI::App& app) {
   auto opt = std::make_shared<MuscleForceOptions>();
-  opt->model = model::default_model_path();
+  opt->model = shipped_file_or_empty(kDefaultModelFile);  // empty: resolved (or refused) when run
   CLI::App* cmd = app.add_subcommand("muscle-force", "Solve one muscle of the FE model at an elbow angle and activation");
   cmd->add_option("--muscle", opt->muscle, "biceps or triceps")->required();
   cmd->add_option("--theta", opt->theta_deg, "elbow angle (deg), 10..150")->required();
@@ -51,12 +52,12 @@ void register_muscle_commands(CLI::App& app) {
   });
 
   auto la = std::make_shared<MuscleForceOptions>();
-  la->model = model::default_model_path();
+  la->model = shipped_file_or_empty(kDefaultModelFile);
   CLI::App* lev = app.add_subcommand("lever-arms", "Lever arms of the model's lines of action (tendon excursion) beside the paper's polynomials");
   lev->add_option("--model", la->model, "model configuration (TOML)")->capture_default_str();
   lev->add_flag("--json", la->json, "print JSON");
   lev->callback([la] {
-    const model::LoadedModel loaded = model::load_model_config(la->model);
+    const model::LoadedModel loaded = model::load_model_config(la->model.empty() ? model::default_model_path() : la->model);
     std::vector<double> theta;
     for (int t = 10; t <= 150; t += 5) theta.push_back(t);
     const eq::LeverArmTable mine = model::model_lever_arms(loaded.config, theta);

@@ -2,6 +2,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "common/data_files.hpp"
 #include "tabulate/model_config.hpp"
 #include "tabulate/tabulate_run.hpp"
 
@@ -10,7 +11,7 @@ namespace elbow::app {
 void register_tabulate_command(CLI::App& app) {
   auto opt = std::make_shared<model::TabulateOptions>();
   auto muscles = std::make_shared<std::string>();
-  opt->model_path = model::default_model_path();
+  opt->model_path = shipped_file_or_empty(kDefaultModelFile);  // empty: resolved (or refused) when run
   CLI::App* cmd = app.add_subcommand(
       "tabulate", "Solve the FE model over the (theta, alpha) grid and write a force table (resumable; runs under mpirun)");
   cmd->add_option("--model", opt->model_path, "model configuration (TOML)")->capture_default_str();

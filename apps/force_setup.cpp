@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "common/data_files.hpp"
 #include "equilibrium/force_source.hpp"
 #include "equilibrium/sha256.hpp"
 #include "fe_core/errors.hpp"
@@ -9,11 +10,6 @@
 
 namespace elbow::app {
 namespace {
-
-const std::string& default_table_path() {
-  static const std::string path = ELBOW_DEFAULT_TABLE;
-  return path;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -24,10 +20,11 @@ bool ends_with(const std::string& s, const std::string& tail) {
 ForceSetup load_force_setup(const ForceSetupRequest& request) {
   ForceSetup setup;
   setup.default_table = request.table.empty();
-  setup.table_path = setup.default_table ? default_table_path() : request.table;
+  setup.table_path = setup.default_table ? shipped_file(kDefaultTableFile) : request.table;
   if (setup.default_table && !std::filesystem::exists(setup.table_path))
-    throw InputError("no --table given and the default table data/elbow_table.h5 is missing; run `elbow tabulate "
-                     "--out data/elbow_table.h5` in the source tree (or give --table FILE)");
+    throw InputError("no --table given and the default table " + setup.table_path +
+                     " is missing; write it with `elbow tabulate --out FILE` (scripts/make_default_table.sh in the "
+                     "source tree), or give --table FILE");
   setup.table = eq::read_table(setup.table_path);
 
   const bool use_default_model = request.model.empty() && (setup.default_table || request.require_model);

@@ -3,7 +3,6 @@
 file(GLOB ELBOW_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(elbow_model STATIC ${ELBOW_MODEL_SOURCES})
 target_include_directories(elbow_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(elbow_model PUBLIC elbow_fe elbow_equilibrium Threads::Threads PRIVATE tomlplusplus::tomlplusplus MPI::MPI_C)
-target_compile_definitions(elbow_model PRIVATE ELBOW_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/data/upper_limb.toml")
+target_link_libraries(elbow_model PUBLIC elbow_common elbow_fe elbow_equilibrium Threads::Threads PRIVATE tomlplusplus::tomlplusplus MPI::MPI_C)
 # mpi.h would otherwise pull in OpenMPI's deprecated C++ bindings, which need libmpi_cxx.
 set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS "OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")

@@ -10,15 +10,12 @@
 
 #include <toml++/toml.h>
 
+#include "common/data_files.hpp"
 #include "equilibrium/sha256.hpp"
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
 #include "tabulate/attachment_lever_arms.hpp"
 #include "tabulate/line_of_action.hpp"
-
-#ifndef ELBOW_DEFAULT_MODEL
-#error "ELBOW_DEFAULT_MODEL must name data/upper_limb.toml"
-#endif
 
 namespace elbow::model {
 namespace {
@@ -402,9 +399,6 @@ std::string read_model_file(const std::string& path) {
 
 LoadedModel load_model_config(const std::string& path) { return parse_model_config(read_model_file(path), path); }
 
-const std::string& default_model_path() {
-  static const std::string path = ELBOW_DEFAULT_MODEL;
-  return path;
-}
+std::string default_model_path() { return shipped_file(kDefaultModelFile); }
 
 }  // namespace elbow::model

@@ -118,7 +118,8 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
 LoadedModel load_model_config(const std::string& path);
 // The model file's text as it is on disk; throws InputError if it cannot be read.
 std::string read_model_file(const std::string& path);
-// The configuration shipped in data/upper_limb.toml, embedded at build time.
-const std::string& default_model_path();
+// The shipped default configuration, upper_limb.toml in the data directory
+// (common/data_files.hpp); throws InputError when there is none.
+std::string default_model_path();
 
 }  // namespace elbow::model

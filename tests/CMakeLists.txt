@@ -55,4 +55,7 @@ add_test(NAME service_page_browser
          COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs $<TARGET_FILE:elbow>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/paper_force_tables.csv ${CMAKE_BINARY_DIR}/service_page.png)
 set_tests_properties(service_page_browser PROPERTIES TIMEOUT 120)
+# `cmake --install` of the program and its data into a temporary prefix, moved before it runs.
+add_test(NAME install_and_move COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_and_move PROPERTIES TIMEOUT 120)
 add_subdirectory(fuzz)

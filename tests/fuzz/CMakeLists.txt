@@ -16,8 +16,7 @@ add_executable(fuzz_inputs fuzz_inputs.cpp ${sanitized_sources})
 target_compile_options(fuzz_inputs PRIVATE -O1 -g ${ELBOW_SANITIZE_FLAGS})
 target_link_options(fuzz_inputs PRIVATE ${ELBOW_SANITIZE_FLAGS})
 target_include_directories(fuzz_inputs PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(fuzz_inputs PRIVATE ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                               ELBOW_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/data/upper_limb.toml")
+target_compile_definitions(fuzz_inputs PRIVATE ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fuzz_inputs PRIVATE elbow_model elbow_equilibrium elbow_fe tomlplusplus::tomlplusplus
                                           ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
 

@@ -1,0 +1,6 @@
+# Pieces every layer uses: where the shipped data files are.
+add_library(elbow_common STATIC data_files.cpp)
+target_include_directories(elbow_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(elbow_common PRIVATE ${CMAKE_DL_LIBS})
+# The folder `cmake --install` puts the data into: the last place searched at run time.
+target_compile_definitions(elbow_common PRIVATE ELBOW_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/elbow")
