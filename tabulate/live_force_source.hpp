@@ -1,6 +1,6 @@
 #pragma once
 // Muscle forces from live FE solves of the model where a force table cannot give them with
-// trust (issue 5, "live-FE fallback"), or everywhere (issue 5, "--live"); an eq::ForceSource,
+// trust (docs/equilibrium.md, "Live-FE fallback"), or everywhere (`--live`); an eq::ForceSource,
 // so the equilibrium engine runs on it unchanged.
 //
 // Fallback mode: each muscle's table sample is used as it is when trusted; a muscle whose own

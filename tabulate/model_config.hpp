@@ -23,7 +23,7 @@ using Vec3 = Eigen::Vector3d;
 
 // Where the tissue zones (γ^M, γ^ST, aponeurosis, pennation side) are evaluated.
 enum class TissueZones {
-  element_centres,  // each element takes the zone at its centre: the zones move with the mesh (files before session 8)
+  element_centres,  // each element takes the zone at its centre: the zones move with the mesh (files without the key, written before the zones were evaluated per Gauss point)
   gauss_points,     // zones are fixed regions of the body's own coordinates, evaluated per Gauss point
 };
 

@@ -42,7 +42,8 @@ PointZone zone_of(const MuscleGeometry& g, double s, bool centre_band, bool apon
   return z;
 }
 
-// Files before session 8: the zones are sampled at the element's centre and follow the mesh:
+// Files without `tissue_zones` (written before the zones were evaluated per Gauss point): the
+// zones are sampled at the element's centre and follow the mesh:
 // the fat and the aponeurosis are its central column / row of elements, whatever their width.
 PointZone element_zone(const MuscleGeometry& g, int e1, int e2, double s_centre) {
   const int n1 = g.cells[0], n2 = g.cells[1], mid1 = n1 / 2, mid2 = n2 / 2;

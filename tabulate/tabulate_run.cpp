@@ -141,8 +141,8 @@ std::vector<ColumnId> decode_ids(const std::string& s) {
 }
 
 // Every rank builds the same job from the same options; the root alone owns the checkpoint
-// and the table, hands out the columns still to do (rank r takes every size-th one) and
-// collects the others' columns as they finish.
+// and the table, deals out the segments still to do and collects the others' columns as
+// they finish.
 TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   if (o.out_path.empty()) throw InputError("--out is required");
   if (o.threads < 0) throw InputError("--threads must be >= 1");
@@ -191,7 +191,7 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
   // Every rank plans the same segments from the same job and list, most expensive first.
   // One process: its threads take them in that order. Several ranks: the root deals them
   // out one at a time to whichever thread, on any rank, falls idle (a static split by the
-  // cost estimate left one rank idle for a sixth of the full tabulation, session 7).
+  // cost estimate would leave one rank idle for the last sixth of a full tabulation).
   std::vector<SegmentWork> plan = plan_segments(job, todo);
   const std::size_t n_columns = done.size() + todo.size();
   const bool dealt = ranks.size() > 1 && !plan.empty();

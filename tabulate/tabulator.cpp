@@ -137,7 +137,7 @@ std::vector<Segment> job_segments(const TabulationJob& job) {
   for (int m = 0; m < 2; ++m) {
     if (!job.compute[std::size_t(m)]) continue;
     // Each side of the muscle's stress-free posture θ_s in walking order: upward from the first
-    // node ≥ θ_s, downward below it (MODEL.md §4: the biceps' θ_s is near 150°, the triceps'
+    // node ≥ θ_s, downward below it (docs/model.md §4: the biceps' θ_s is near 150°, the triceps'
     // near 10°, so each walks one way over almost the whole range).
     const double theta_s = walk_start_deg(job.model.config, m);
     std::vector<int> up, down;

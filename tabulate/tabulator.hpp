@@ -1,6 +1,6 @@
 #pragma once
 // The tabulation job (muscles × θ columns × α), the thread pool that solves its columns, and
-// the assembly of finished columns into a schema-v1 force table (MODEL.md §9).
+// the assembly of finished columns into a schema-v2 force table (docs/model.md §9).
 #include <array>
 #include <chrono>
 #include <condition_variable>
@@ -41,8 +41,8 @@ struct ColumnId {
 // The job's columns in a fixed order (by segment, see below).
 std::vector<ColumnId> job_columns(const TabulationJob& job);
 
-// A run of at most kSegmentColumns consecutive θ nodes of one muscle on one side of θ₀,
-// ordered away from θ₀ (see column_solver.hpp). The layout depends on the job alone.
+// A run of at most kSegmentColumns consecutive θ nodes of one muscle on one side of its
+// stress-free posture θ_s, ordered away from θ_s (see column_solver.hpp). The layout depends on the job alone.
 inline constexpr int kSegmentColumns = 12;
 struct Segment {
   int muscle = 0;

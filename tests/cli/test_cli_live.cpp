@@ -48,7 +48,7 @@ const std::string& paper_table() {
 // The shipped model on a coarse mesh (each FE solve a fraction of a second) and without contact. These tests compare equilibria
 // reached along different paths (cold at 60°, or by secant steps from elsewhere) to 1e-4°.
 // With penalty contact the coarse triceps has neighbouring equilibria near 60° whose forces
-// differ by about 0.2 N (5 N·mm, 0.02°) depending on the path (docs/calibration.md, session 8),
+// differ by about 0.2 N (5 N·mm, 0.02°) depending on the path,
 // which is a property of the contact model, not of the live solve these tests are about.
 const std::string& coarse_model() {
   static const std::string path = [] {

@@ -101,7 +101,7 @@ TEST(ModelConfig, StressFreeStateKeysAreRequiredAndChecked) {
 
 TEST(ModelConfig, ContactOnsetIsOptionalAndChecked) {
   const LoadedModel shipped = parse_model_config(default_text(), "a.toml");
-  EXPECT_DOUBLE_EQ(shipped.config.contact.onset_mm, 0.3);  // docs/contact.md, session 11
+  EXPECT_DOUBLE_EQ(shipped.config.contact.onset_mm, 0.3);  // docs/contact.md, "Onset of the traction"
   // Files from before the key (and the models stored in older tables) still parse, with the
   // paper's plain penalty law; leaving it out is a different model.
   const std::string without = std::regex_replace(default_text(), std::regex("onset_mm = [0-9.]+[^\n]*\n"), "");

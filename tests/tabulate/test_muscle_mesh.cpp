@@ -1,6 +1,7 @@
 // Tissue zones of the parametric muscles (tabulate/muscle_mesh.cpp). Per Gauss point they are
 // regions of the body's own coordinates, so a uniform refinement leaves the tissue where it was;
-// per element (files before session 8) they follow the mesh.
+// per element (files without `tissue_zones`, written before the per-Gauss-point zones) they
+// follow the mesh.
 #include <algorithm>
 #include <cmath>
 #include <utility>

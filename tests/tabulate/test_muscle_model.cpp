@@ -145,7 +145,7 @@ TEST(MuscleModel, TricepsWrapsTheHumerusInFlexionBicepsIsFreeAtNinety) {
 
 TEST(MuscleModel, AMeshThatStartsInsideTheHumerusIsAGeometryError) {
   ModelConfig config = coarse_model();
-  // Session 8's triceps path: its anterior face lay up to 2.4 mm inside the shaft at θ₀.
+  // An earlier calibrated triceps path: its anterior face lay up to 2.4 mm inside the shaft at θ₀.
   config.triceps.geometry.origin_mm = Vec3(0.0, -14.0, 284.0);
   config.triceps.geometry.belly_control_mm = Vec3(0.0, -42.0, 120.0);
   try {
