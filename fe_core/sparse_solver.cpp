@@ -5,8 +5,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace elbow::fe {
 namespace {
@@ -20,6 +24,92 @@ void pin_blas_to_one_thread() {
   static const bool done = [] {
     using SetThreads = void (*)(int);
     if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+    return true;
+  }();
+  (void)done;
+}
+
+// SuiteSparse's allocations, kept for reuse by the thread that freed them. Every numeric
+// factorisation allocates its workspace and factor storage afresh (tens of MB for our
+// meshes), above glibc's mmap threshold: each one came as fresh pages from the kernel, and
+// faulting them in took about twice as long as the factorisation's arithmetic (bench_fe
+// BM_FactorizeAndSolve, docs/performance.md). A freed large block stays with its thread and
+// serves the next request it can hold, so a thread's repeated factorisations reuse the same
+// pages. The numbers are unchanged: only where the memory comes from differs.
+class BlockCache {
+ public:
+  static void* allocate(std::size_t size) {
+    if (size >= kLarge)
+      if (void* p = cache().take(size)) return p;
+    auto* block = static_cast<Header*>(std::malloc(sizeof(Header) + size));
+    if (!block) return nullptr;
+    block->capacity = size;
+    return block + 1;
+  }
+  static void* allocate_zeroed(std::size_t count, std::size_t size) {
+    if (size != 0 && count > std::size_t(-1) / size) return nullptr;
+    void* p = allocate(count * size);
+    if (p) std::memset(p, 0, count * size);
+    return p;
+  }
+  static void* reallocate(void* p, std::size_t size) {
+    if (!p) return allocate(size);
+    if (size <= header(p)->capacity) return p;  // shrinking keeps the block
+    void* q = allocate(size);
+    if (!q) return nullptr;  // p stays valid, as realloc leaves it
+    std::memcpy(q, p, header(p)->capacity);
+    release(p);
+    return q;
+  }
+  static void release(void* p) {
+    if (!p) return;
+    if (header(p)->capacity >= kLarge && cache().keep(header(p))) return;
+    std::free(header(p));
+  }
+
+ private:
+  struct alignas(std::max_align_t) Header {
+    std::size_t capacity;
+  };
+  static constexpr std::size_t kLarge = std::size_t(1) << 20;
+  static constexpr std::size_t kKept = 8;  // blocks per thread: a factorisation's large ones
+  static Header* header(void* p) { return static_cast<Header*>(p) - 1; }
+
+  struct Kept {
+    std::vector<Header*> blocks;
+    ~Kept() {
+      for (Header* b : blocks) std::free(b);
+    }
+    // The smallest kept block that holds size bytes.
+    void* take(std::size_t size) {
+      auto best = blocks.end();
+      for (auto it = blocks.begin(); it != blocks.end(); ++it)
+        if ((*it)->capacity >= size && (best == blocks.end() || (*it)->capacity < (*best)->capacity)) best = it;
+      if (best == blocks.end()) return nullptr;
+      Header* b = *best;
+      blocks.erase(best);
+      return b + 1;
+    }
+    bool keep(Header* b) {
+      if (blocks.size() >= kKept) return false;
+      blocks.push_back(b);
+      return true;
+    }
+  };
+  static Kept& cache() {
+    thread_local Kept kept;
+    return kept;
+  }
+};
+
+// Set once, before this process's first SuiteSparse call (all of them are in this file and
+// follow a SparseLuSolver's construction), so every block SuiteSparse frees came from here.
+void route_suitesparse_allocations() {
+  static const bool done = [] {
+    SuiteSparse_config.malloc_func = BlockCache::allocate;
+    SuiteSparse_config.calloc_func = BlockCache::allocate_zeroed;
+    SuiteSparse_config.realloc_func = BlockCache::reallocate;
+    SuiteSparse_config.free_func = BlockCache::release;
     return true;
   }();
   (void)done;
@@ -44,7 +134,8 @@ struct RunFactor {
 // diagonal is singular; an unsorted line breaks UMFPACK's contract and is a logic error.
 bool cut_into_runs(int n, const std::vector<int>& p, const std::vector<int>& index, const std::vector<double>& x,
                    RunFactor& f) {
-  f = RunFactor{};
+  for (auto* v : {&f.line_first_run, &f.run_start, &f.run_length, &f.run_offset}) v->clear();
+  f.values.clear();
   f.line_first_run.reserve(std::size_t(n) + 1);
   f.inv_diagonal.assign(std::size_t(n), 0.0);
   f.values.reserve(x.size());
@@ -98,7 +189,15 @@ struct SparseLuSolver::Impl {
   RunFactor L;  // by rows
   RunFactor U;  // by columns
 
-  Impl() { umfpack_di_defaults(control.data()); }
+  // UMFPACK's factors as it returns them; kept, like the run factors, so that their pages
+  // are reused by the next factorisation (see BlockCache).
+  std::vector<int> Lp, Lj, Up, Ui;
+  std::vector<double> Lx, Ux, Rs;
+
+  Impl() {
+    route_suitesparse_allocations();
+    umfpack_di_defaults(control.data());
+  }
   ~Impl() { release_symbolic(); }
   void release_symbolic() {
     if (symbolic) umfpack_di_free_symbolic(&symbolic);
@@ -147,8 +246,15 @@ bool SparseLuSolver::factorize(const SparseMatrix& A) {
   umfpack_di_get_lunz(&lnz, &unz, &n_row, &n_col, &nz_udiag, numeric);
   const std::size_t n = std::size_t(d.n);
   const auto n_L = static_cast<std::size_t>(lnz), n_U = static_cast<std::size_t>(unz);
-  std::vector<int> Lp(n + 1), Lj(n_L), Up(n + 1), Ui(n_U);
-  std::vector<double> Lx(n_L), Ux(n_U), Rs(n);
+  std::vector<int>&Lp = d.Lp, &Lj = d.Lj, &Up = d.Up, &Ui = d.Ui;
+  std::vector<double>&Lx = d.Lx, &Ux = d.Ux, &Rs = d.Rs;
+  Lp.resize(n + 1);
+  Lj.resize(n_L);
+  Up.resize(n + 1);
+  Ui.resize(n_U);
+  Lx.resize(n_L);
+  Ux.resize(n_U);
+  Rs.resize(n);
   d.P.assign(n, 0);
   d.Q.assign(n, 0);
   int do_recip = 0;

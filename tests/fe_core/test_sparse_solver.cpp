@@ -3,6 +3,7 @@
 
 #include <random>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -91,6 +92,35 @@ TEST(SparseLuSolver, RefactorisesNewValuesOnTheAnalysedPattern) {
   EXPECT_LT(backward_error(A, x2, b), 1e-14);
   EXPECT_GT((x2 - x1).norm(), 1e-3 * x1.norm());
   EXPECT_EQ(lu.n_factorizations(), 2);
+}
+
+// Large enough that UMFPACK's blocks (megabytes) are kept and reused between factorisations:
+// a solver factorising A, then other values, then A again, here in two threads at once,
+// must give bit for bit what a fresh solver gives for A, and a backward-stable solve.
+TEST(SparseLuSolver, ReusedFactorStorageChangesNoBit) {
+  const int n = 30000;
+  const SparseMatrix A = test_matrix(n, 3000, 7);
+  SparseMatrix B = A;
+  for (int k = 0; k < B.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(B, k); it; ++it) it.valueRef() *= 1.0 + 0.5 * std::cos(double(it.row() + it.col()));
+  const Eigen::VectorXd b = random_vector(n, 8);
+  SparseLuSolver fresh;
+  ASSERT_TRUE(fresh.factorize(A));
+  const Eigen::VectorXd x_fresh = fresh.solve(b);
+  EXPECT_LT((A * x_fresh - b).norm() / b.norm(), 1e-8);
+  const auto again = [&](Eigen::VectorXd& x) {
+    SparseLuSolver lu;
+    bool ok = lu.factorize(A) && lu.factorize(B) && lu.factorize(A);
+    if (ok) x = lu.solve(b);
+  };
+  Eigen::VectorXd x1, x2;
+  std::thread other([&] { again(x2); });
+  again(x1);
+  other.join();
+  ASSERT_EQ(x1.size(), n);
+  ASSERT_EQ(x2.size(), n);
+  EXPECT_TRUE(x1 == x_fresh);
+  EXPECT_TRUE(x2 == x_fresh);
 }
 
 TEST(SparseLuSolver, AcceptsAnUncompressedMatrix) {
