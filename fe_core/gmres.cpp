@@ -4,6 +4,18 @@
 #include <vector>
 
 namespace elbow::fe {
+namespace {
+
+// After k ≥ 4 steps that reduced the residual by `reduced`, true if continuing at their
+// geometric mean rate would not reach rel_tol by step m. The caller's fallback (a new
+// factorisation) is due anyway then, and the steps left would only delay it: on the triceps
+// segment of docs/performance.md a fifth of GMRES's steps went into solves that failed
+// after all m. GMRES usually speeds up as it goes, so the extrapolation is generous.
+bool out_of_reach(double reduced, int k, double rel_tol, int m) {
+  return k >= 4 && std::log(reduced) * double(m) / double(k) > std::log(rel_tol);
+}
+
+}  // namespace
 
 GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearOperator& apply_M_inverse,
                   double rel_tol, int max_iterations) {
@@ -48,6 +60,10 @@ GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearO
     g[k + 1] = -sn[k] * g[k];
     g[k] = cs[k] * g[k];
     if (std::abs(g[k + 1]) <= rel_tol * b_norm || breakdown) {
+      ++k;
+      break;
+    }
+    if (out_of_reach(std::abs(g[k + 1]) / b_norm, k + 1, rel_tol, m)) {
       ++k;
       break;
     }

@@ -23,7 +23,8 @@ struct GmresResult {
 using LinearOperator = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
 
 // Solves A x = b from x = 0 with M⁻¹ the preconditioner; converged when the true relative
-// residual is at most rel_tol within max_iterations Krylov steps.
+// residual is at most rel_tol within max_iterations Krylov steps. Gives up (not converged)
+// as soon as the rate of the steps so far, kept up, would not get there in max_iterations.
 GmresResult gmres(const SparseMatrix& A, const Eigen::VectorXd& b, const LinearOperator& apply_M_inverse,
                   double rel_tol, int max_iterations);
 
