@@ -111,6 +111,7 @@ NewtonReport StaticSolver::newton() {
   const int n_free = dofs_->n_free();
   Eigen::VectorXd rhs(n_free), R_trial, U_trial;
   AssemblyStatus status = assembler_->assemble(law_, U_, R_, true);
+  bool tangent_current = true;  // the assembler's tangent is that of U_
   double last_full_step_mm = std::numeric_limits<double>::infinity();  // ‖Δu‖_∞ of the last undamped step
   for (int it = 0;; ++it) {
     if (!status.valid) {
@@ -145,6 +146,8 @@ NewtonReport StaticSolver::newton() {
       return rep;
     }
 
+    if (!tangent_current) status = assembler_->assemble(law_, U_, R_, true);
+    tangent_current = true;
     for (int i = 0; i < dofs_->n_dofs(); ++i) {
       const int f = dofs_->free_index(i);
       if (f >= 0) rhs[f] = -R_[i];
@@ -172,13 +175,14 @@ NewtonReport StaticSolver::newton() {
     const double m0 = merit(r_u, r_p);
     double t = 1.0;
     bool accepted = false;
+    AssemblyStatus s_trial;
     for (int ls = 0; ls <= options_.max_line_search; ++ls, t *= 0.5) {
       U_trial = U_;
       for (int i = 0; i < dofs_->n_dofs(); ++i) {
         const int f = dofs_->free_index(i);
         if (f >= 0) U_trial[i] += t * dU[f];
       }
-      const AssemblyStatus s_trial = assembler_->assemble(law_, U_trial, R_trial, false);
+      s_trial = assembler_->assemble(law_, U_trial, R_trial, false);
       if (!s_trial.valid) continue;
       const double m = merit(norm_over(R_trial, free_u_), norm_over(R_trial, free_p_));
       if (std::isfinite(m) && (m < m0 || m <= merit(tol_force, tol_volume))) {
@@ -192,8 +196,13 @@ NewtonReport StaticSolver::newton() {
       return rep;
     }
     last_full_step_mm = t == 1.0 ? du_max : std::numeric_limits<double>::infinity();
+    // The accepted trial's residual is the new iterate's. Its tangent is assembled only when
+    // the next step needs it: the last iterate of every solve passes the convergence test at
+    // the top of the loop and never needed one (an assembly with tangent is 4–5 residuals).
     U_.swap(U_trial);
-    status = assembler_->assemble(law_, U_, R_, true);
+    R_.swap(R_trial);
+    status = s_trial;
+    tangent_current = false;
   }
 }
 
