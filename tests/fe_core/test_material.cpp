@@ -418,7 +418,9 @@ TEST(MaterialLaw, ConnectiveShareScalesTheFibreTermsOnly) {
     EXPECT_DOUBLE_EQ(b.sigma_iso_MPa, a.sigma_iso_MPa) << gamma_M;
     EXPECT_NEAR(b.sigma_passive_MPa, w * a.sigma_passive_MPa, 1e-15 + 1e-13 * std::abs(a.sigma_passive_MPa)) << gamma_M;
     EXPECT_NEAR(b.sigma_active_MPa, w * a.sigma_active_MPa, 1e-15 + 1e-13 * std::abs(a.sigma_active_MPa)) << gamma_M;
-    if (gamma_M > 0.0) EXPECT_GT(a.sigma_active_MPa, 0.0);
+    if (gamma_M > 0.0) {
+      EXPECT_GT(a.sigma_active_MPa, 0.0);
+    }
   }
   EXPECT_GT(uniaxial_fibre_stress(MuscleLaw(p, 0.0), TissuePoint{}, L).sigma_passive_MPa, 0.0);
 }
