@@ -4,9 +4,12 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "equilibrium/answer_json.hpp"
 #include "equilibrium/engine.hpp"
+#include "equilibrium/json_writer.hpp"
 #include "equilibrium/paper_import.hpp"
 
 namespace {
@@ -49,6 +52,26 @@ void BM_ForwardBatch(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(qs.size()));
 }
 BENCHMARK(BM_ForwardBatch)->Unit(benchmark::kMillisecond);
+
+// One forward answer as text, by the DOM-free writer (what batches answer with) and by
+// nlohmann's DOM and dump (what a single query answers with).
+void BM_AnswerJsonText(benchmark::State& state) {
+  const Answer a = engine().forward({0.8858, 0.29, 44.0}, {});
+  std::string out;
+  for (auto _ : state) {
+    out.clear();
+    JsonWriter w(out);
+    write_answer_json(a, w);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_AnswerJsonText);
+
+void BM_AnswerJsonDom(benchmark::State& state) {
+  const Answer a = engine().forward({0.8858, 0.29, 44.0}, {});
+  for (auto _ : state) benchmark::DoNotOptimize(answer_to_json(a).dump());
+}
+BENCHMARK(BM_AnswerJsonDom);
 
 // Table 5 step 1 on the shipped default table (it has hinge moments), newton from 60°, in the
 // lever-arm (0) and the continuum (1) balance: the continuum one interpolates two more surfaces.
