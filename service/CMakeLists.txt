@@ -12,6 +12,6 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake ${asset_sources}
   COMMENT "Embedding the service page and openapi.json")
 
-add_library(elbow_service STATIC http.cpp query_fields.cpp table_set.cpp live_pool.cpp lookup_service.cpp
+add_library(elbow_service STATIC http.cpp query_fields.cpp body_reader.cpp table_set.cpp live_pool.cpp lookup_service.cpp
                                  ${CMAKE_CURRENT_BINARY_DIR}/assets.cpp)
 target_link_libraries(elbow_service PUBLIC elbow_frontend Threads::Threads PRIVATE PkgConfig::HTTPLIB)

@@ -24,10 +24,14 @@ HttpRequest to_request(const httplib::Request& in) {
   return r;
 }
 
-void fill(httplib::Response& out, const HttpResponse& r) {
+// What httplib's set_content does, but the body moved, not copied: a batch's answer is tens of MB.
+void fill(httplib::Response& out, HttpResponse&& r) {
   out.status = r.status;
   for (const auto& [k, v] : r.headers) out.set_header(k, v);
-  out.set_content(r.body, r.content_type.c_str());
+  out.body = std::move(r.body);
+  const auto old = out.headers.equal_range("Content-Type");
+  out.headers.erase(old.first, old.second);
+  out.set_header("Content-Type", r.content_type);
 }
 
 }  // namespace
@@ -142,7 +146,7 @@ HttpResponse HttpClient::send(const std::string& method, const std::string& path
   if (!res) throw std::runtime_error(method + " " + path + ": " + httplib::to_string(res.error()));
   HttpResponse r;
   r.status = res->status;
-  r.body = res->body;
+  r.body = std::move(res->body);
   r.content_type = res->get_header_value("Content-Type");
   for (const auto& [k, v] : res->headers) r.headers.emplace_back(k, v);
   return r;

@@ -3,11 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string_view>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "equilibrium/answer_json.hpp"
+#include "equilibrium/json_writer.hpp"
 #include "service/assets.hpp"
+#include "service/body_reader.hpp"
 
 namespace elbow::service {
 namespace {
@@ -118,18 +123,20 @@ void classify(LookupService::Solved& s, bool allow_untrusted) {
 
 // The JSON of one query's answers: an object, or a series' array; a failed answer carries
 // the error too.
-json answers_json(const SolveQuery& q, const LookupService::Solved& s) {
+void write_answers(eq::JsonWriter& w, const SolveQuery& q, const LookupService::Solved& s) {
   auto one = [&](const eq::Answer& a) {
-    json j = eq::answer_to_json(a);
-    if (s.status == 422 && (!a.converged || (!a.trusted && !q.options.allow_untrusted))) j["error"] = s.error;
-    return j;
+    const bool failed = s.status == 422 && (!a.converged || (!a.trusted && !q.options.allow_untrusted));
+    eq::write_answer_json(a, w, failed ? std::string_view(s.error) : std::string_view());
   };
-  if (s.answers.empty()) return nullptr;  // the solve threw: no partial answer to show
+  if (s.answers.empty()) return w.raw("null");  // the solve threw: no partial answer to show
   if (q.scenario != eq::Scenario::series) return one(s.answers.front());
-  json steps = json::array();
-  for (const eq::Answer& a : s.answers) steps.push_back(one(a));
-  return steps;
+  w.begin_array();
+  for (const eq::Answer& a : s.answers) one(a);
+  w.end_array();
 }
+
+// Below this many queries a body is solved on the request's own thread.
+constexpr std::size_t kParallelBatch = 4096;
 
 }  // namespace
 
@@ -337,9 +344,55 @@ LookupService::Solved LookupService::solve_one(const LoadedTable& table, const S
   return live;
 }
 
+// One contiguous part of a body's queries, solved on one thread: its answers' JSON, and what
+// stops the whole request (a 400 or 503) at its first query that earns one.
+struct LookupService::Part {
+  std::size_t begin = 0, end = 0;
+  std::string body;
+  int status = 200, failed = 0;
+  std::string first_error;
+  std::optional<HttpResponse> stop;
+};
+
+void LookupService::solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on,
+                               bool was_array, Part& part) const {
+  part.body.reserve((part.end - part.begin) * 640);  // a forward answer is about 620 bytes
+  eq::JsonWriter w(part.body);
+  for (std::size_t i = part.begin; i < part.end; ++i) {
+    // A failure of one query of an array names it: "[i].field: ..." or "[i]: ...".
+    const auto at = [&] { return was_array ? "[" + std::to_string(i) + "]" : std::string(); };
+    Solved s;
+    try {
+      s = solve_one(*on[i], queries[i]);
+    } catch (const FieldError& e) {
+      const std::string field = was_array ? at() + "." + e.field() : e.field();
+      part.stop = error(400, was_array ? at() + "." + e.what() : std::string(e.what()), field);
+      return;
+    } catch (const InputError& e) {
+      s.status = 400;
+      s.error = e.what();
+    }
+    if (s.status == 400) {
+      part.stop = error(400, was_array ? at() + ": " + s.error : s.error);
+      return;
+    }
+    if (s.status == 503) {
+      part.stop = error(503, s.error);
+      char ra[16];
+      std::snprintf(ra, sizeof ra, "%.0f", s.retry_after_s);
+      part.stop->headers.emplace_back("Retry-After", ra);
+      return;
+    }
+    if (s.status == 422 && part.failed++ == 0) part.first_error = s.error;
+    part.status = std::max(part.status, s.status);
+    write_answers(w, queries[i], s);
+  }
+}
+
 HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) const {
   bool was_array = false;
-  const std::vector<SolveQuery> queries = parse_solve_body(scenario, r.body, &was_array);
+  std::optional<std::vector<SolveQuery>> fast = read_flat_body(scenario, r.body, &was_array);
+  const std::vector<SolveQuery> queries = fast ? std::move(*fast) : parse_solve_body(scenario, r.body, &was_array);
   const TableSnapshot snap = tables_.snapshot();  // every query of the body on the same tables
   std::vector<const LoadedTable*> on(queries.size());
   for (std::size_t i = 0; i < queries.size(); ++i) {
@@ -349,43 +402,47 @@ HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) c
       return error(404, field + ": no such table " + queries[i].table, field);
     }
   }
-  std::string body = was_array ? "[" : "";
+  // A large batch is split over the cores; the parts are joined in order, so the answer (and
+  // which failure stops it) is the same as on one thread.
+  const std::size_t n = queries.size();
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t parts = n >= kParallelBatch ? std::min<std::size_t>(cores, 8) : 1;
+  std::vector<Part> split(parts);
+  for (std::size_t k = 0; k < parts; ++k) {
+    split[k].begin = n * k / parts;
+    split[k].end = n * (k + 1) / parts;
+  }
+  std::vector<std::thread> helpers;
+  for (std::size_t k = 1; k < parts; ++k)
+    helpers.emplace_back([&, k] { solve_part(queries, on, was_array, split[k]); });
+  solve_part(queries, on, was_array, split[0]);
+  for (auto& t : helpers) t.join();
+
+  std::size_t size = 2;
+  for (const Part& p : split) size += p.body.size() + 1;
+  std::string body;
+  body.reserve(size);
+  body += was_array ? "[" : "";
   int status = 200, failed = 0;
   std::string first_error;
-  for (std::size_t i = 0; i < queries.size(); ++i) {
-    // A failure of one query of an array names it: "[i].field: ..." or "[i]: ...".
-    const std::string at = was_array ? "[" + std::to_string(i) + "]" : "";
-    Solved s;
-    try {
-      s = solve_one(*on[i], queries[i]);
-    } catch (const FieldError& e) {
-      const std::string field = at.empty() ? e.field() : at + "." + e.field();
-      return error(400, at.empty() ? std::string(e.what()) : at + "." + e.what(), field);
-    } catch (const InputError& e) {
-      s.status = 400;
-      s.error = e.what();
-    }
-    if (s.status == 400) return error(400, at.empty() ? s.error : at + ": " + s.error);
-    if (s.status == 503) {
-      HttpResponse busy = error(503, s.error);
-      char ra[16];
-      std::snprintf(ra, sizeof ra, "%.0f", s.retry_after_s);
-      busy.headers.emplace_back("Retry-After", ra);
-      return busy;
-    }
-    if (s.status == 422 && failed++ == 0) first_error = s.error;
-    status = std::max(status, s.status);
-    if (i) body += ',';
-    body += answers_json(queries[i], s).dump();
+  for (Part& p : split) {
+    if (p.stop) return std::move(*p.stop);
+    if (p.failed && failed == 0) first_error = p.first_error;
+    failed += p.failed;
+    status = std::max(status, p.status);
+    if (p.begin != 0 && p.begin != p.end) body += ',';
+    body += p.body;
   }
   if (was_array) body += ']';
   HttpResponse out;
   out.status = status;
   if (status == 422) {
-    const std::string msg = was_array ? std::to_string(failed) + " of " + std::to_string(queries.size()) +
+    const std::string msg = was_array ? std::to_string(failed) + " of " + std::to_string(n) +
                                             " queries did not converge or were untrusted; first: " + first_error
                                       : first_error;
-    out.body = "{\"error\":" + json(msg).dump() + ",\"answer\":" + body + "}";
+    out.body = "{\"error\":";
+    eq::append_json_string(out.body, msg);
+    out.body += ",\"answer\":" + body + "}";
   } else {
     out.body = std::move(body);
   }

@@ -6,6 +6,7 @@
 // `elbow solve --json` one.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "service/http.hpp"
 #include "service/live_pool.hpp"
@@ -26,6 +27,7 @@ class LookupService {
   static HttpResponse error(int status, const std::string& message, const std::string& field = "");
 
   struct Solved;  // one query's answers and status (lookup_service.cpp)
+  struct Part;    // a contiguous part of a batch, solved on one thread (lookup_service.cpp)
 
  private:
   HttpResponse healthz(const HttpRequest& r) const;
@@ -40,6 +42,8 @@ class LookupService {
   HttpResponse series(const HttpRequest& r) const { return solve(eq::Scenario::series, r); }
   Solved solve_one(const LoadedTable& table, const SolveQuery& q) const;
   Solved solve_live(const LoadedTable& table, const SolveQuery& q, bool whole_live) const;
+  void solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on, bool was_array,
+                  Part& part) const;
 
   struct Route {
     const char* method;

@@ -1,6 +1,7 @@
 #include "service/query_fields.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 
@@ -74,7 +75,11 @@ const char* kind_name(Kind k) {
   return "?";
 }
 
-const Field* find_field(const std::string& key) {
+// One bit per field in assemble_flat's record of the keys seen.
+constexpr std::size_t kFieldCount = sizeof kFields / sizeof kFields[0];
+static_assert(kFieldCount <= 32);
+
+const Field* find_field(std::string_view key) {
   for (const Field& f : kFields)
     if (key == f.key) return &f;
   return nullptr;
@@ -237,6 +242,28 @@ std::vector<SolveQuery> parse_solve_body(eq::Scenario scenario, const std::strin
     out.push_back(assemble(scenario, parse_object(j[i], scope, prefix), prefix));
   }
   return out;
+}
+
+std::optional<SolveQuery> assemble_flat(eq::Scenario scenario, const FlatField* fields, std::size_t n) {
+  const Scope scope = scope_of(scenario);
+  QueryValues v;
+  std::uint32_t seen = 0;
+  try {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Field* f = find_field(fields[i].key);
+      if (!f || !(f->allowed & scope) || f->kind == Kind::steps) return std::nullopt;
+      const std::uint32_t bit = std::uint32_t(1) << (f - kFields);
+      if (seen & bit) return std::nullopt;  // nlohmann keeps the last; the DOM path decides
+      seen |= bit;
+      check_value(*f, fields[i].value, "");
+      f->apply(v, fields[i].value);
+    }
+    for (std::size_t k = 0; k < kFieldCount; ++k)
+      if ((kFields[k].required & scope) && !(seen & (std::uint32_t(1) << k))) return std::nullopt;
+    return assemble(scenario, v, "");
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
 }
 
 QueryValues parse_query_string(Scope scope, const std::vector<std::pair<std::string, std::string>>& params) {

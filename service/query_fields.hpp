@@ -3,8 +3,10 @@
 // every key, its JSON type, where it may appear, where it is required, its range and what it
 // sets. The keys are those of `elbow solve`'s options in snake_case and of its --json answer
 // (docs/service.md). Adding an engine option is one line of that table.
+#include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +65,18 @@ struct SolveQuery {
 // Throws FieldError naming the field (prefixed by "[i]." inside an array) for malformed JSON,
 // a missing, unknown or mistyped key, a non-finite number or a value out of range.
 std::vector<SolveQuery> parse_solve_body(eq::Scenario scenario, const std::string& body, bool* was_array);
+
+// One key and scalar value of a flat query object, as the streaming reader (body_reader.hpp)
+// found them; value holds what nlohmann would have parsed there.
+struct FlatField {
+  std::string_view key;
+  nlohmann::json value;
+};
+
+// The query of one flat object of a solve endpoint's body, through the same table and checks
+// as parse_solve_body; nullopt wherever those would refuse it (or a key is given twice), so
+// that parse_solve_body can name the error.
+std::optional<SolveQuery> assemble_flat(eq::Scenario scenario, const FlatField* fields, std::size_t n);
 
 // Parses a GET's query string (every value a string) for kForces or kSurface.
 QueryValues parse_query_string(Scope scope, const std::vector<std::pair<std::string, std::string>>& params);

@@ -10,6 +10,8 @@ set(sanitized_sources
   ${PROJECT_SOURCE_DIR}/equilibrium/table_file.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/isolated_call.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/output_file.cpp
+  ${PROJECT_SOURCE_DIR}/service/body_reader.cpp
+  ${PROJECT_SOURCE_DIR}/service/query_fields.cpp
   ${PROJECT_SOURCE_DIR}/tabulate/checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/tabulate/model_config.cpp)
 add_executable(fuzz_inputs fuzz_inputs.cpp ${sanitized_sources})
@@ -21,9 +23,9 @@ target_compile_definitions(fuzz_inputs PRIVATE ELBOW_SOURCE_DIR="${PROJECT_SOURC
 target_link_libraries(fuzz_inputs PRIVATE elbow_model elbow_equilibrium elbow_fe tomlplusplus::tomlplusplus
                                           ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
 
-# 10 s per target, 50 s together (CI budget: at most 60 s of fuzzing).
-foreach(target model paper-csv batch-csv table checkpoint)
-  add_test(NAME fuzz_${target} COMMAND fuzz_inputs ${target} 10)
+# 8 s per target, 48 s together (CI budget: at most 60 s of fuzzing).
+foreach(target model paper-csv batch-csv solve-body table checkpoint)
+  add_test(NAME fuzz_${target} COMMAND fuzz_inputs ${target} 8)
   set_tests_properties(fuzz_${target} PROPERTIES TIMEOUT 120
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
 endforeach()

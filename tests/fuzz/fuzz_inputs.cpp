@@ -1,12 +1,12 @@
 // A plain random-mutation fuzzer for the readers of user-supplied files: the TOML model
-// parser, the paper-CSV importer, the batch CSV reader, the table reader and the checkpoint
-// reader. Built with ASan + UBSan (tests/fuzz/CMakeLists.txt); ctest runs each target for a
+// parser, the paper-CSV importer, the batch CSV reader, the service's reader of solve bodies,
+// the table reader and the checkpoint reader. Built with ASan + UBSan (tests/fuzz/CMakeLists.txt); ctest runs each target for a
 // few seconds. A reader may accept an input or refuse it with elbow::InputError; anything
 // else (another exception, a sanitizer report, a crash) fails the run, and the input that did
 // it is saved as fuzz-failure-<target>.bin in the working directory.
 //
 // Usage: fuzz_inputs TARGET SECONDS [RNG_SEED]
-//   TARGET: model | paper-csv | batch-csv | table | checkpoint
+//   TARGET: model | paper-csv | batch-csv | solve-body | table | checkpoint
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,6 +20,7 @@
 #include <functional>
 #include <iterator>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
 #include "fe_core/errors.hpp"
+#include "service/body_reader.hpp"
+#include "service/query_fields.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/model_config.hpp"
 
@@ -161,6 +164,30 @@ Target batch_csv_target() {
   return t;
 }
 
+// The service's streaming reader of solve bodies (service/body_reader.hpp). It may decline a
+// body; whatever it takes, the DOM path (parse_solve_body) must take too, with as many queries.
+Target solve_body_target() {
+  Target t;
+  t.seeds = {R"([{"alpha_b":0.8858,"alpha_t":0.29,"force_N":44},{"alpha_b":0.5,"alpha_t":0.3,"force_N":-1.5e1}])",
+             R"({"alpha_b":0.5,"alpha_t":0.3,"force_N":10,"method":"secant","theta0":61,"max_iterations":20,"tol":1e-6})",
+             R"( [ {"theta_deg":70,"alpha_b":0.5,"alpha_t":0.3,"allow_untrusted":true,"table":"paper"} ] )",
+             R"({"muscle":"biceps","theta_deg":70.5,"alpha_t":0.3,"force_N":3,"alpha1":0.4,"moment":"continuum"})"};
+  t.run = [](const Bytes& b, const fs::path&) {
+    using elbow::eq::Scenario;
+    for (const Scenario s : {Scenario::forward, Scenario::inverse, Scenario::state}) {
+      bool fast_array = false, dom_array = false;
+      const auto fast = elbow::service::read_flat_body(s, b, &fast_array);
+      if (!fast) continue;
+      const auto dom = elbow::service::parse_solve_body(s, b, &dom_array);  // a refusal here is a disagreement
+      if (dom.size() != fast->size() || dom_array != fast_array)
+        throw std::runtime_error("the streaming reader and the DOM path disagree");
+    }
+    bool was_array = false;
+    elbow::service::parse_solve_body(Scenario::forward, b, &was_array);  // refusals are InputError
+  };
+  return t;
+}
+
 // Seeds written through the one writer: the paper's table in the v2 and the v1 layout.
 Target table_target(const fs::path& dir) {
   Target t;
@@ -201,7 +228,7 @@ Target checkpoint_target(const fs::path& dir) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: fuzz_inputs model|paper-csv|batch-csv|table|checkpoint SECONDS [RNG_SEED]\n");
+    std::fprintf(stderr, "usage: fuzz_inputs model|paper-csv|batch-csv|solve-body|table|checkpoint SECONDS [RNG_SEED]\n");
     return 2;
   }
   const std::string name = argv[1];
@@ -213,6 +240,7 @@ int main(int argc, char** argv) {
   if (name == "model") target = model_target();
   else if (name == "paper-csv") target = paper_csv_target();
   else if (name == "batch-csv") target = batch_csv_target();
+  else if (name == "solve-body") target = solve_body_target();
   else if (name == "table") target = table_target(dir);
   else if (name == "checkpoint") target = checkpoint_target(dir);
   else {
