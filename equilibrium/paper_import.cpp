@@ -45,7 +45,7 @@ ForceTable import_paper_csv(const std::string& csv_path) {
   std::vector<Row> rows;
   std::set<double> thetas, alpha_b, alpha_t;
   for (std::size_t r = 0; r < csv.size(); ++r) {
-    const std::string& m = csv.text(r, c_muscle);
+    const std::string m(csv.text(r, c_muscle));
     if (m != "biceps" && m != "triceps")
       throw InputError(csv_path + ": row " + std::to_string(r + 1) + ": muscle \"" + m + "\" is not biceps or triceps");
     Row row{m == "biceps", csv.number(r, c_alpha), csv.number(r, c_theta), std::abs(csv.number(r, c_force))};
