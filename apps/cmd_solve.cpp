@@ -1,15 +1,20 @@
 // `elbow import-table` and `elbow solve forward|inverse|state|series`: thin CLI over eq::Engine
 // (on the table, or the table with live-FE fallback) and eq::PredictorCorrector (--live).
 // Exit codes (via main): 0 converged, 2 bad input (InputError), 3 not converged or untrusted.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "apps/batch_output.hpp"
 #include "apps/commands.hpp"
 #include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
@@ -128,6 +133,10 @@ void emit_single(const Answer& a, const CommonFlags& f) {
 // Batch: one line per query; a failed query prints an error object instead of a result.
 struct BatchTally {
   int bad_input = 0, not_converged = 0;
+  void add(const BatchTally& o) {
+    bad_input += o.bad_input;
+    not_converged += o.not_converged;
+  }
   void finish(std::size_t n) const {
     if (bad_input) throw InputError(std::to_string(bad_input) + " of " + std::to_string(n) + " batch queries had bad input");
     if (not_converged)
@@ -151,35 +160,82 @@ void emit_row(const Answer& a, bool as_json) {
               a.triceps_force_N, a.error_estimate, a.source.c_str(), a.fe_solves);
 }
 
-void emit_failure(std::size_t row, const std::string& message, bool as_json) {
-  if (as_json)
-    std::cout << json{{"row", row + 1}, {"converged", false}, {"error", message}}.dump() << "\n";
-  else
-    std::printf("# row %zu: %s\n", row + 1, message.c_str());
+// A batch's own flags: its input, where its lines go and in which form.
+struct BatchFlags {
+  std::string input, out;
+  bool csv = false;
+};
+
+CLI::Option* add_batch(CLI::App* cmd, BatchFlags& b, const char* columns) {
+  auto* bo = cmd->add_option("--batch", b.input, columns);
+  auto* csv = cmd->add_flag("--csv", b.csv,
+                            "with --batch: CSV lines, every number in its shortest exact form (the fastest output)");
+  auto* out = cmd->add_option("--out", b.out, "with --batch: write the lines to FILE, replaced only when complete");
+  csv->excludes(cmd->get_option("--json"))->needs(bo);
+  out->needs(bo);
+  return bo;
 }
 
-template <typename Solve>
-void run_batch(const CsvTable& csv, bool as_json, Solve&& solve) {
-  if (!as_json) std::printf("%s\n", kCsvColumns);
+// One thread's share of a block of rows: its lines, in row order, and its failures.
+struct BatchPart {
+  std::string lines;
   BatchTally tally;
-  for (std::size_t r = 0; r < csv.size(); ++r) {
-    try {
-      const Answer a = solve(r);
-      if (a.converged)
-        emit_row(a, as_json);
-      else {
-        ++tally.not_converged;
-        emit_failure(r, scenario_name(a.scenario) + " (" + a.method + "): " + a.message, as_json);
+  std::exception_ptr error;  // anything but bad input or no convergence: rethrown by the caller
+};
+
+template <typename Solve>
+void solve_rows(std::size_t begin, std::size_t end, BatchFormat format, const Solve& solve, BatchPart& part) {
+  try {
+    for (std::size_t r = begin; r < end; ++r) {
+      try {
+        const Answer a = solve(r);
+        if (a.converged) {
+          format_answer(format, a, part.lines);
+        } else {
+          ++part.tally.not_converged;
+          format_failure(format, r, scenario_name(a.scenario) + " (" + a.method + "): " + a.message, part.lines);
+        }
+      } catch (const InputError& e) {
+        ++part.tally.bad_input;
+        format_failure(format, r, e.what(), part.lines);
+      } catch (const NotConverged& e) {
+        ++part.tally.not_converged;
+        format_failure(format, r, e.what(), part.lines);
       }
-    } catch (const InputError& e) {
-      ++tally.bad_input;
-      emit_failure(r, e.what(), as_json);
-    } catch (const NotConverged& e) {
-      ++tally.not_converged;
-      emit_failure(r, e.what(), as_json);
+    }
+  } catch (...) {
+    part.error = std::current_exception();
+  }
+}
+
+// Rows are solved and formatted a block at a time and written in row order. On a table-only
+// backend (the engine is const, the table read-only) each block is split over the cores.
+template <typename Solve>
+void run_batch(const CsvTable& csv, const CommonFlags& f, const BatchFlags& b, bool table_only, Solve&& solve) {
+  constexpr std::size_t kBlockRows = 16384;
+  const BatchFormat format = b.csv ? BatchFormat::csv : (f.json ? BatchFormat::json : BatchFormat::text);
+  BatchOutput out(b.out);
+  if (format != BatchFormat::json) out.write(std::string(kCsvColumns) + "\n");
+  const std::size_t threads =
+      table_only && csv.size() >= 2 * kBlockRows ? std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 8) : 1;
+  std::vector<BatchPart> parts(threads);
+  BatchTally tally;
+  for (std::size_t begin = 0; begin < csv.size(); begin += kBlockRows) {
+    const std::size_t rows = std::min(kBlockRows, csv.size() - begin);
+    auto share = [&](std::size_t k) { solve_rows(begin + rows * k / threads, begin + rows * (k + 1) / threads, format, solve, parts[k]); };
+    std::vector<std::thread> helpers;
+    for (std::size_t k = 1; k < threads; ++k) helpers.emplace_back(share, k);
+    share(0);
+    for (auto& t : helpers) t.join();
+    for (BatchPart& p : parts) {
+      if (p.error) std::rethrow_exception(p.error);
+      out.write(p.lines);
+      p.lines.clear();
+      tally.add(p.tally);
+      p.tally = {};
     }
   }
-  std::fflush(stdout);
+  out.commit();
   tally.finish(csv.size());
 }
 
@@ -201,12 +257,12 @@ void register_forward(CLI::App* solve) {
   auto* cmd = solve->add_subcommand("forward", "solve theta from alpha_b, alpha_t, F (also the force-driven case)");
   auto f = std::make_shared<CommonFlags>();
   auto q = std::make_shared<ForwardQuery>();
-  auto batch = std::make_shared<std::string>();
+  auto batch = std::make_shared<BatchFlags>();
   add_common(cmd, *f, true);
   auto* ab = cmd->add_option("--alpha-b", q->alpha_b, "biceps activation");
   auto* at = cmd->add_option("--alpha-t", q->alpha_t, "triceps activation");
   auto* fo = cmd->add_option("--force", q->force_N, "external force F, N");
-  auto* bo = cmd->add_option("--batch", *batch, "CSV with columns alpha_b, alpha_t, force_N");
+  auto* bo = add_batch(cmd, *batch, "CSV with columns alpha_b, alpha_t, force_N");
   ab->excludes(bo);
   at->excludes(bo);
   fo->excludes(bo);
@@ -214,10 +270,10 @@ void register_forward(CLI::App* solve) {
     const SolveBackend engine = backend_from(*f);
     const SolveOptions o = options_from(*f);
     engine.require_supported(o);
-    if (!batch->empty()) {
-      const CsvTable csv = CsvTable::read(*batch);
+    if (!batch->input.empty()) {
+      const CsvTable csv = CsvTable::read(batch->input);
       const auto cb = csv.column("alpha_b"), ct = csv.column("alpha_t"), cf = csv.column("force_N");
-      run_batch(csv, f->json, [&](std::size_t r) {
+      run_batch(csv, *f, *batch, engine.table_only(), [&](std::size_t r) {
         return engine.forward({csv.number(r, cb), csv.number(r, ct), csv.number(r, cf)}, o);
       });
       return;
@@ -236,14 +292,14 @@ void register_inverse(CLI::App* solve) {
   auto alpha_b = std::make_shared<double>(0.0);
   auto alpha_t = std::make_shared<double>(0.0);
   auto force = std::make_shared<double>(0.0);
-  auto batch = std::make_shared<std::string>();
+  auto batch = std::make_shared<BatchFlags>();
   add_common(cmd, *f, true);
   cmd->add_option("--muscle", *muscle, "biceps | triceps: whose activation is solved")->required();
   auto* th = cmd->add_option("--theta", *theta, "elbow angle, deg");
   auto* ab = cmd->add_option("--alpha-b", *alpha_b, "biceps activation (when solving triceps)");
   auto* at = cmd->add_option("--alpha-t", *alpha_t, "triceps activation (when solving biceps)");
   auto* fo = cmd->add_option("--force", *force, "external force F, N");
-  auto* bo = cmd->add_option("--batch", *batch, "CSV with columns theta_deg, alpha_t|alpha_b (the other), force_N");
+  auto* bo = add_batch(cmd, *batch, "CSV with columns theta_deg, alpha_t|alpha_b (the other), force_N");
   for (auto* single : {th, ab, at, fo}) single->excludes(bo);
   cmd->callback([=] {
     const Muscle m = parse_muscle(*muscle);
@@ -257,9 +313,9 @@ void register_inverse(CLI::App* solve) {
     engine.require_supported(o);
     const std::string other = m == Muscle::biceps ? "alpha_t" : "alpha_b";
     if (!bo->empty()) {
-      const CsvTable csv = CsvTable::read(*batch);
+      const CsvTable csv = CsvTable::read(batch->input);
       const auto ct = csv.column("theta_deg"), co = csv.column(other), cf = csv.column("force_N");
-      run_batch(csv, f->json, [&](std::size_t r) {
+      run_batch(csv, *f, *batch, engine.table_only(), [&](std::size_t r) {
         return engine.inverse({m, csv.number(r, ct), csv.number(r, co), csv.number(r, cf)}, o);
       });
       return;

@@ -11,8 +11,10 @@ SolveBackend::SolveBackend(const ForceSetup& setup, const BackendChoice& choice)
     throw InputError("--beyond-grid needs live FE off the grid; it excludes --no-live-fallback");
   if (choice.live)
     live_ = std::make_shared<const eq::PredictorCorrector>(table_engine(setup), live_engine(setup));
+  else if ((live_fallback_ = setup.model.has_value() && !choice.no_live_fallback))
+    engine_ = fallback_engine(setup);
   else
-    engine_ = setup.model && !choice.no_live_fallback ? fallback_engine(setup) : table_engine(setup);
+    engine_ = table_engine(setup);
 }
 
 eq::Answer SolveBackend::forward(const eq::ForwardQuery& q, const eq::SolveOptions& o) const {

@@ -30,8 +30,12 @@ class SolveBackend {
   // Throws InputError when o asks for what the table cannot give (the continuum moment
   // without hinge moments), before any query is solved.
   void require_supported(const eq::SolveOptions& o) const;
+  // True when every query reads the table only (no FE model behind it): then queries may run
+  // on several threads at once, as the engine is const and the table is shared read-only.
+  bool table_only() const { return !live_ && !live_fallback_; }
 
  private:
+  bool live_fallback_ = false;
   std::shared_ptr<const eq::Engine> engine_;
   std::shared_ptr<const eq::PredictorCorrector> live_;
 };
