@@ -253,7 +253,7 @@ Engine::MomentState Engine::moment_counted(double theta_deg, double alpha_b, dou
 }
 
 Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
-  a.source = tally.live_samples == 0 ? source_->name() : (tally.table_samples == 0 ? "live-fe" : "mixed");
+  a.source = tally.live_samples == 0 ? source_->name() : kSourceLive;
   a.fe_solves = tally.fe_solves;
   a.wall_s = now_s() - start_s;
   if (a.converged && !a.trusted && !options.allow_untrusted)

@@ -33,6 +33,7 @@ inline constexpr double kThetaMin_deg = 10.0;   // MODEL.md §1 physiological ra
 inline constexpr double kThetaMax_deg = 150.0;  // MODEL.md §1
 inline constexpr double kSecantTheta0_deg = 60.0;  // paper §2.6.1: θ⁽⁰⁾ = 60°
 inline constexpr double kSecantAlphaOffset = 0.01; // paper eq. 33: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
+inline constexpr const char* kSourceLive = "live";  // Answer::source when live FE gave a force
 
 struct SolveOptions {
   Method method = Method::newton;
@@ -112,8 +113,9 @@ struct Answer {
   int iterations = 0;
   bool converged = false;
   bool trusted = false;
-  // Where the forces of every evaluation of the solve came from: "table" (all interpolated),
-  // "live-fe" (all from live FE solves) or "mixed"; a source's name() when none was live.
+  // Where the forces of the solve came from: "live" (kSourceLive) when any force of any of
+  // its evaluations came from a live FE solve, else the source's name() ("table"). The CLI,
+  // the service and the Python module all report this one word.
   std::string source;
   int fe_solves = 0;    // muscle FE solves the answer cost (0 on a table; cached states are free)
   double wall_s = 0.0;  // wall time of the solve (with --live: predictor and live stage)

@@ -95,7 +95,7 @@ std::vector<Answer> PredictorCorrector::series(const std::vector<SeriesStep>& st
   // A live FE solve that does not converge ends the series at that step (the paper's secant).
   return solve_series(
       steps, options, [this](const ForwardQuery& q, const SolveOptions& o) { return forward(q, o); },
-      method_name(Method::secant), "live-fe");
+      method_name(Method::secant), kSourceLive);
 }
 
 }  // namespace elbow::eq

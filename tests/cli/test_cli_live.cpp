@@ -78,7 +78,7 @@ double live_force_at_60() {
     const CliRun r = run_elbow("solve state --theta 60 --alpha-b 0.5 --alpha-t 0.3 --live --json" + on_paper());
     EXPECT_EQ(r.code, 0) << r.err;
     const json j = json::parse(r.out);
-    EXPECT_EQ(j["source"], "live-fe");
+    EXPECT_EQ(j["source"], "live");
     EXPECT_EQ(j["fe_solves"], 2);
     return j["force_N"].get<double>();
   }();
@@ -135,7 +135,7 @@ TEST(CliLive, ForeignTableFallsBackToLiveFeAndLiveAgrees) {
   const CliRun fb = run_elbow(q + " --theta0 65 --json");
   ASSERT_EQ(fb.code, 0) << fb.err;
   const json jf = json::parse(fb.out);
-  EXPECT_EQ(jf["source"], "live-fe");
+  EXPECT_EQ(jf["source"], "live");
   EXPECT_TRUE(jf["trusted"].get<bool>());
   EXPECT_GE(jf["fe_solves"].get<int>(), 4);
   EXPECT_LE(std::abs(jf["moment_Nmm"].get<double>()), 1e-5);
@@ -150,7 +150,7 @@ TEST(CliLive, ForeignTableFallsBackToLiveFeAndLiveAgrees) {
   const CliRun lv = run_elbow(q + " --live --json --history");
   ASSERT_EQ(lv.code, 0) << lv.err;
   const json jl = json::parse(lv.out);
-  EXPECT_EQ(jl["source"], "live-fe");
+  EXPECT_EQ(jl["source"], "live");
   EXPECT_EQ(jl["method"], "secant");
   EXPECT_NEAR(jl["theta_deg"].get<double>(), 60.0, 1e-4);
   EXPECT_LE(std::abs(jl["moment_Nmm"].get<double>()), 1e-3);
@@ -163,7 +163,7 @@ TEST(CliLive, ForeignTableFallsBackToLiveFeAndLiveAgrees) {
   // Text output names the source and the FE solves.
   const CliRun tx = run_elbow(q + " --live");
   ASSERT_EQ(tx.code, 0) << tx.err;
-  EXPECT_NE(tx.out.find("source live-fe, "), std::string::npos) << tx.out;
+  EXPECT_NE(tx.out.find("source live, "), std::string::npos) << tx.out;
   EXPECT_NE(tx.out.find(" FE solves"), std::string::npos) << tx.out;
   EXPECT_NE(tx.out.find("predicted by the table"), std::string::npos) << tx.out;
 }
@@ -181,7 +181,7 @@ TEST(CliLive, LiveSeriesAndInverseStartFromTheTable) {
   EXPECT_NEAR(rows[0]["theta_deg"].get<double>(), 60.0, 1e-4);
   EXPECT_GT(rows[1]["theta_deg"].get<double>(), 60.0);  // more biceps, more flexion
   for (const auto& r : rows) {
-    EXPECT_EQ(r["source"], "live-fe");
+    EXPECT_EQ(r["source"], "live");
     EXPECT_LE(std::abs(r["moment_Nmm"].get<double>()), 1e-3);
   }
   // Inverse: α_T back from θ = 60°; only the triceps changes, the biceps is solved once.
@@ -221,7 +221,7 @@ TEST(CliLive, CompareShowsPaperTableAndLiveSideBySide) {
     EXPECT_EQ(row["table"]["fe_solves"], 0);
     const auto& live = row["live"];
     if (live["converged"].get<bool>()) {
-      EXPECT_EQ(live["source"], "live-fe") << names[k];
+      EXPECT_EQ(live["source"], "live") << names[k];
       EXPECT_LE(std::abs(live["moment_Nmm"].get<double>()), 1e-3) << names[k];
       EXPECT_NEAR(row["live_minus_table"].get<double>(),
                   live["value"].get<double>() - row["table"]["value"].get<double>(), 1e-12);

@@ -167,6 +167,8 @@ TEST(ServiceEndpoints, PageAndOpenApiAreServed) {
   for (const char* path : {"/healthz", "/v1/tables", "/v1/forces", "/v1/forward", "/v1/inverse", "/v1/state",
                            "/v1/series", "/v1/surface", "/v1/reload", "/openapi.json", "/"})
     EXPECT_TRUE(doc["paths"].contains(path)) << path;
+  // The one vocabulary of an answer's source, the CLI's and the service's.
+  EXPECT_EQ(doc["components"]["schemas"]["Answer"]["properties"]["source"]["enum"], json::array({"table", "live"}));
 }
 
 TEST(ServiceEndpoints, SeriesIsTheClisTable5) {

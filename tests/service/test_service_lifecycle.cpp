@@ -199,14 +199,14 @@ TEST(ServiceLifecycle, LivePoolAnswersUntrustedQueriesAndRefusesWhenFull) {
   EXPECT_LT(table_s, 0.5);
   ASSERT_EQ(live.status, 200) << live.body;
   const json j = body_of(live);
-  EXPECT_EQ(j["source"], "live-fe");
+  EXPECT_EQ(j["source"], "live");
   EXPECT_TRUE(j["trusted"].get<bool>());
   EXPECT_EQ(j["fe_solves"], 2);
   // The whole equilibrium live, predicted by the table: back at 60 deg with this F.
   const json fwd = {{"alpha_b", 0.5}, {"alpha_t", 0.3}, {"force_N", j["force_N"]}, {"live", true}};
   const HttpResponse lv = a.post("/v1/forward", fwd.dump());
   ASSERT_EQ(lv.status, 200) << lv.body;
-  EXPECT_EQ(body_of(lv)["source"], "live-fe");
+  EXPECT_EQ(body_of(lv)["source"], "live");
   EXPECT_NEAR(body_of(lv)["theta_deg"].get<double>(), 60.0, 1e-4);
   EXPECT_TRUE(body_of(lv).contains("prediction"));
   // no_live_fallback: the table's untrusted answer is a 422, not a live solve.

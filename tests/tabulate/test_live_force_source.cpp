@@ -157,7 +157,7 @@ TEST(LiveForceSource, ForeignModelHashSolvesEveryForceLiveAsADirectSolveWould) {
   const eq::Engine engine(hybrid);
   const eq::Answer a = engine.forward({kAlphaB, kAlphaT, F}, {});
   ASSERT_TRUE(a.converged) << a.message;
-  EXPECT_EQ(a.source, "live-fe");
+  EXPECT_EQ(a.source, "live");
   EXPECT_TRUE(a.trusted);
   EXPECT_GE(a.fe_solves, 4);  // at least two new states (start and root), two muscles each
   EXPECT_LE(std::abs(a.moment_Nmm), 1e-5);
@@ -187,7 +187,7 @@ TEST(LiveForceSource, UnconvergedNodeFallsBackForThatMuscleOnly) {
   const eq::Engine engine(hybrid);
   const eq::Answer a = engine.forward({kAlphaB, kAlphaT, table_force_N()}, {});
   ASSERT_TRUE(a.converged) << a.message;
-  EXPECT_EQ(a.source, "mixed");
+  EXPECT_EQ(a.source, "live");  // one muscle live, the other from the table: still "live"
   EXPECT_GT(a.fe_solves, 0);
   EXPECT_TRUE(a.trusted);
   EXPECT_LE(std::abs(a.moment_Nmm), 1e-5);
@@ -201,7 +201,7 @@ TEST(LiveForceSource, OffTheGridIsLiveAndBeyondGridReachesARootThere) {
   const eq::Engine engine(hybrid);
   const eq::Answer s = engine.state({60.0, kAlphaB, kAlphaT}, {});
   ASSERT_TRUE(s.converged);
-  EXPECT_EQ(s.source, "live-fe");
+  EXPECT_EQ(s.source, "live");
   EXPECT_EQ(s.fe_solves, 2);
   EXPECT_NEAR(s.biceps_force_N, direct_force_N("biceps", 60.0, kAlphaB), 1e-9 * s.biceps_force_N);
 
@@ -215,7 +215,7 @@ TEST(LiveForceSource, OffTheGridIsLiveAndBeyondGridReachesARootThere) {
   ASSERT_TRUE(beyond.converged) << beyond.message;
   EXPECT_NEAR(beyond.theta_deg, 60.0, 1e-6);
   EXPECT_LE(std::abs(beyond.moment_Nmm), 1e-5);
-  EXPECT_TRUE(beyond.source == "live-fe" || beyond.source == "mixed") << beyond.source;
+  EXPECT_TRUE(beyond.source == "live") << beyond.source;
   EXPECT_GT(beyond.fe_solves, 0);
 }
 
@@ -267,7 +267,7 @@ TEST(LiveEquilibrium, AgreesWithTheTableInAtMostThreeLiveEvaluations) {
   const eq::Answer t = table->forward({kAlphaB, kAlphaT, F}, {});
   const eq::Answer a = pc.forward({kAlphaB, kAlphaT, F}, o);
   ASSERT_TRUE(a.converged) << a.message;
-  EXPECT_EQ(a.source, "live-fe");
+  EXPECT_EQ(a.source, "live");
   ASSERT_TRUE(a.prediction && a.prediction->converged);
   EXPECT_DOUBLE_EQ(a.prediction->value, t.theta_deg);
   EXPECT_NEAR(a.theta_deg, t.theta_deg, 0.05);
@@ -296,7 +296,7 @@ TEST(LiveEquilibrium, AgreesWithTheTableInAtMostThreeLiveEvaluations) {
 
   // State (eq. 35): one live evaluation, both muscles as a direct solve gives them.
   const eq::Answer as = pc.state({kTheta, kAlphaB, kAlphaT}, o);
-  EXPECT_EQ(as.source, "live-fe");
+  EXPECT_EQ(as.source, "live");
   const double b = direct_force_N("biceps", kTheta, kAlphaB);
   EXPECT_NEAR(as.biceps_force_N, b, 1e-9 * b);
   EXPECT_NEAR(as.force_N, F, 0.05 * std::abs(F) + 0.1);
@@ -339,7 +339,7 @@ TEST(LiveEquilibrium, ContinuumBalanceOnLiveFeAgreesWithTheTables) {
   const eq::Answer a = pc.forward({kAlphaB, kAlphaT, F}, o);
   ASSERT_TRUE(a.converged) << a.message;
   EXPECT_EQ(a.moment, eq::MomentMode::continuum);
-  EXPECT_EQ(a.source, "live-fe");
+  EXPECT_EQ(a.source, "live");
   EXPECT_NEAR(a.theta_deg, t.theta_deg, 0.05);
   EXPECT_LE(std::abs(a.moment_Nmm), 1e-3);
   // Direct FE solves at the answer: their hinge moments balance F·l_F.
