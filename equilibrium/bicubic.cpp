@@ -44,17 +44,31 @@ AxisLocator::AxisLocator(std::vector<double> nodes) : nodes_(std::move(nodes)) {
     if (std::abs(nodes_[i] - (nodes_.front() + step * static_cast<double>(i))) > 1e-12 * (1.0 + std::abs(step)))
       uniform_ = false;
   inv_step_ = 1.0 / step;
+  if (uniform_) return;
+  // Four buckets per cell on average: the walk from a bucket's cell is short.
+  const std::size_t buckets = 4 * n;
+  inv_bucket_ = static_cast<double>(buckets) / (nodes_.back() - nodes_.front());
+  bucket_cell_.resize(buckets + 1);
+  for (std::size_t b = 0; b <= buckets; ++b)
+    bucket_cell_[b] = binary_search_cell(nodes_.front() + static_cast<double>(b) / inv_bucket_);
+}
+
+int AxisLocator::binary_search_cell(double x) const {
+  const int last = static_cast<int>(nodes_.size()) - 2;
+  const int i = static_cast<int>(std::upper_bound(nodes_.begin(), nodes_.end(), x) - nodes_.begin()) - 1;
+  return std::clamp(i, 0, last);
 }
 
 int AxisLocator::cell(double x) const {
   const int last = static_cast<int>(nodes_.size()) - 2;
-  int i;
-  if (uniform_) {
-    i = static_cast<int>(std::floor((x - nodes_.front()) * inv_step_));
-  } else {
-    i = static_cast<int>(std::upper_bound(nodes_.begin(), nodes_.end(), x) - nodes_.begin()) - 1;
-  }
-  return std::clamp(i, 0, last);
+  if (uniform_) return std::clamp(static_cast<int>(std::floor((x - nodes_.front()) * inv_step_)), 0, last);
+  if (!(x > nodes_.front() && x < nodes_.back())) return binary_search_cell(x);  // the ends, and NaN
+  const auto b = static_cast<std::size_t>((x - nodes_.front()) * inv_bucket_);
+  int i = bucket_cell_[std::min(b, bucket_cell_.size() - 1)];
+  // The bucket's start was rounded: step back or on until nodes[i] <= x < nodes[i + 1].
+  while (i > 0 && x < nodes_[static_cast<std::size_t>(i)]) --i;
+  while (i < last && x >= nodes_[static_cast<std::size_t>(i + 1)]) ++i;
+  return i;
 }
 
 BicubicSurface::BicubicSurface(const std::vector<double>& theta_deg, const std::vector<double>& alpha,
@@ -87,8 +101,7 @@ BicubicSurface::BicubicSurface(const std::vector<double>& theta_deg, const std::
   // Cubic Hermite in monomial form: [c0 c1 c2 c3] = H [p0 p1 m0 m1].
   Eigen::Matrix4d H;
   H << 1, 0, 0, 0, 0, 0, 1, 0, -3, 3, -2, -1, 2, -2, 1, 1;
-  coeff_.resize(static_cast<std::size_t>(nt - 1) * static_cast<std::size_t>(na - 1));
-  cell_trusted_.resize(coeff_.size());
+  cells_.resize(static_cast<std::size_t>(nt - 1) * static_cast<std::size_t>(na - 1));
   for (int i = 0; i + 1 < nt; ++i) {
     const double ht = theta_deg[static_cast<std::size_t>(i + 1)] - theta_deg[static_cast<std::size_t>(i)];
     for (int j = 0; j + 1 < na; ++j) {
@@ -99,15 +112,24 @@ BicubicSurface::BicubicSurface(const std::vector<double>& theta_deg, const std::
           ht * f_t(i, j), ht * f_t(i, j + 1), ht * ha * f_ta(i, j), ht * ha * f_ta(i, j + 1),  //
           ht * f_t(i + 1, j), ht * f_t(i + 1, j + 1), ht * ha * f_ta(i + 1, j), ht * ha * f_ta(i + 1, j + 1);
       const Eigen::Matrix4d A = H * F * H.transpose();
-      auto& c = coeff_[cell_index(i, j)];
+      Cell& cell = cells_[cell_index(i, j)];
+      auto& c = cell.a;
       for (int p = 0; p < 4; ++p)
         for (int q = 0; q < 4; ++q) c[static_cast<std::size_t>(4 * p + q)] = A(p, q);
+      // Corner values from the monomial coefficients, summed in the order evaluate() once did.
+      cell.f01 = c[0] + c[1] + c[2] + c[3];
+      cell.f10 = 0;
+      cell.f11 = 0;
+      for (int p = 0; p < 4; ++p) {
+        cell.f10 += c[static_cast<std::size_t>(4 * p)];
+        for (int q = 0; q < 4; ++q) cell.f11 += c[static_cast<std::size_t>(4 * p + q)];
+      }
 
       // The patch depends on nodes i-1..i+2 and j-1..j+2 through the slopes.
       bool ok = true;
       for (int ii = std::max(i - 1, 0); ii <= std::min(i + 2, nt - 1); ++ii)
         for (int jj = std::max(j - 1, 0); jj <= std::min(j + 2, na - 1); ++jj) ok = ok && converged(ii, jj) == 1;
-      cell_trusted_[cell_index(i, j)] = ok ? 1 : 0;
+      cell.trusted = ok ? 1 : 0;
     }
   }
 }
@@ -123,7 +145,8 @@ SurfaceSample BicubicSurface::evaluate(double theta_deg, double alpha) const {
   const double ha = an[static_cast<std::size_t>(j + 1)] - an[static_cast<std::size_t>(j)];
   const double u = (t - tn[static_cast<std::size_t>(i)]) / ht;
   const double v = (a - an[static_cast<std::size_t>(j)]) / ha;
-  const auto& c = coeff_[cell_index(i, j)];
+  const Cell& cell = cells_[cell_index(i, j)];
+  const auto& c = cell.a;
 
   // Horner in v for each power of u, then in u; derivatives alongside.
   double r[4], rv[4];
@@ -137,15 +160,9 @@ SurfaceSample BicubicSurface::evaluate(double theta_deg, double alpha) const {
   s.d_dtheta_per_deg = ((3 * r[3] * u + 2 * r[2]) * u + r[1]) / ht;
   s.d_dalpha = (((rv[3] * u + rv[2]) * u + rv[1]) * u + rv[0]) / ha;
 
-  // Corner values recovered from the monomial coefficients: f(0,0), f(1,0), f(0,1), f(1,1).
-  double f00 = c[0], f01 = c[0] + c[1] + c[2] + c[3], f10 = 0, f11 = 0;
-  for (int p = 0; p < 4; ++p) {
-    f10 += c[static_cast<std::size_t>(4 * p)];
-    for (int q = 0; q < 4; ++q) f11 += c[static_cast<std::size_t>(4 * p + q)];
-  }
-  const double bilinear = (1 - u) * ((1 - v) * f00 + v * f01) + u * ((1 - v) * f10 + v * f11);
+  const double bilinear = (1 - u) * ((1 - v) * c[0] + v * cell.f01) + u * ((1 - v) * cell.f10 + v * cell.f11);
   s.error_estimate = std::abs(s.value - bilinear);
-  s.trusted = inside && cell_trusted_[cell_index(i, j)] != 0;
+  s.trusted = inside && cell.trusted != 0;
   return s;
 }
 

@@ -18,7 +18,10 @@ namespace elbow::eq {
 // Three-point (parabola) node slopes of samples y on a strictly increasing axis x.
 std::vector<double> node_slopes(const std::vector<double>& x, const std::vector<double>& y);
 
-// Locates x on a strictly increasing axis: the cell index (clamped to [0, n-2]).
+// Locates x on a strictly increasing axis: the cell index (clamped to [0, n-2]), the same as
+// a binary search. A non-uniform axis is found through equal buckets, each knowing the cell
+// of its start, and a short walk: a solve's probes land anywhere, and the branches of a
+// binary search mispredict.
 class AxisLocator {
  public:
   AxisLocator() = default;
@@ -29,9 +32,13 @@ class AxisLocator {
   double back() const { return nodes_.back(); }
 
  private:
+  int binary_search_cell(double x) const;
+
   std::vector<double> nodes_;
   bool uniform_ = false;
   double inv_step_ = 0.0;
+  std::vector<int> bucket_cell_;  // non-uniform axes: the cell of each bucket's start
+  double inv_bucket_ = 0.0;
 };
 
 struct SurfaceSample {
@@ -53,18 +60,23 @@ class BicubicSurface {
 
   const std::vector<double>& theta_nodes() const { return theta_.nodes(); }
   const std::vector<double>& alpha_nodes() const { return alpha_.nodes(); }
-  bool cell_trusted(int i_theta, int j_alpha) const { return cell_trusted_[cell_index(i_theta, j_alpha)] != 0; }
+  bool cell_trusted(int i_theta, int j_alpha) const { return cells_[cell_index(i_theta, j_alpha)].trusted != 0; }
 
  private:
   std::size_t cell_index(int i, int j) const {
     return static_cast<std::size_t>(i) * static_cast<std::size_t>(n_alpha_cells_) + static_cast<std::size_t>(j);
   }
 
+  // One cell's patch, with what every query of it needs in the same few cache lines.
+  struct Cell {
+    std::array<double, 16> a;  // a[4*p + q] multiplies u^p v^q
+    double f01, f10, f11;      // the patch at its corners (f00 = a[0]), for the bilinear error estimate
+    std::uint8_t trusted;
+  };
   AxisLocator theta_;
   AxisLocator alpha_;
   int n_alpha_cells_ = 0;
-  std::vector<std::array<double, 16>> coeff_;  // a[4*p + q] multiplies u^p v^q
-  std::vector<std::uint8_t> cell_trusted_;
+  std::vector<Cell> cells_;
 };
 
 }  // namespace elbow::eq

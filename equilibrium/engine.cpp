@@ -113,6 +113,18 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
   return {};
 }
 
+// The last state a solve's probe evaluated. Every root finder ends on a point it probed, so
+// the answer's own state is usually this one: taken from here, not evaluated again (the same
+// input gives the same state, and its forces were already counted in the tally).
+struct LastProbe {
+  double x = std::numeric_limits<double>::quiet_NaN();  // NaN: none yet (never equal)
+  Engine::MomentState m{};
+  template <typename StateAt>
+  Engine::MomentState at(double x_answer, const StateAt& state_at) const {
+    return x_answer == x ? m : state_at(x_answer);
+  }
+};
+
 // Copies what the engine knows at the answer's state: M, forces, lever arms, trust, error of M.
 void record_state(Answer& a, const Engine::MomentState& m) {
   a.moment_Nmm = m.moment_Nmm;
@@ -285,9 +297,11 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
                  o.beyond_grid ? kThetaMax_deg : std::min(kThetaMax_deg, nodes.back()), o.max_iterations, o.history};
   SourceTally tally;
   const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, o.moment, tally); };
+  LastProbe last;
   const ProbeFn f = [&](double th) {
-    const auto m = state_at(th);
-    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
+    last.m = state_at(th);
+    last.x = th;
+    return Probe{last.m.moment_Nmm, last.m.dM_dtheta_per_deg, last.m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
@@ -301,7 +315,7 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
   a.theta_deg = r.x;
-  const auto m = state_at(r.x);
+  const auto m = last.at(r.x, state_at);
   a.slope = m.dM_dtheta_per_deg;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
@@ -332,9 +346,11 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
     return solve_b ? moment_counted(q.theta_deg, alpha, q.alpha_other, q.force_N, o.moment, tally)
                    : moment_counted(q.theta_deg, q.alpha_other, alpha, q.force_N, o.moment, tally);
   };
+  LastProbe last;
   const ProbeFn f = [&](double alpha) {
-    const auto m = state_at(alpha);
-    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
+    last.m = state_at(alpha);
+    last.x = alpha;
+    return Probe{last.m.moment_Nmm, solve_b ? last.m.dM_dalpha_b : last.m.dM_dalpha_t, last.m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots, o.first_slope);
@@ -347,7 +363,7 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   a.force_N = q.force_N;
   (solve_b ? a.alpha_b : a.alpha_t) = r.x;
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
-  const auto m = state_at(r.x);
+  const auto m = last.at(r.x, state_at);
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
