@@ -1,5 +1,6 @@
 #include "service/live_pool.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -10,6 +11,8 @@ struct LivePool::Ticket {
   std::condition_variable finished;
   bool done = false;
   bool abandoned = false;
+  // Under the pool's mutex: a worker took the job / finished it; its worker was replaced.
+  bool started = false, ran = false, replaced = false;
 };
 
 const app::SolveBackend& LiveWorker::backend(const std::shared_ptr<const app::ForceSetup>& setup, bool live) {
@@ -24,8 +27,46 @@ const app::SolveBackend& LiveWorker::backend(const std::shared_ptr<const app::Fo
 }
 
 LivePool::LivePool(int workers, int queue, std::chrono::milliseconds time_limit)
-    : capacity_(static_cast<std::size_t>(workers + queue)), time_limit_(time_limit) {
-  for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+    : workers_(workers), capacity_(static_cast<std::size_t>(workers + queue)), time_limit_(time_limit) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (int i = 0; i < workers; ++i) start_worker();
+}
+
+int LivePool::overrunning() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return overrunning_;
+}
+
+void LivePool::start_worker() {
+  // The threads of ended overrunning jobs are joined here, so they do not pile up.
+  for (auto it = threads_.begin(); it != threads_.end();) {
+    const auto gone = std::find(exited_.begin(), exited_.end(), it->get_id());
+    if (gone == exited_.end()) {
+      ++it;
+      continue;
+    }
+    exited_.erase(gone);
+    it->join();  // it has left work() and takes no lock on its way out
+    it = threads_.erase(it);
+  }
+  threads_.emplace_back([this] { work(); });
+}
+
+void LivePool::give_up(const std::shared_ptr<Ticket>& ticket) {
+  if (!ticket->started) {  // still waiting: it leaves the queue now, not when a worker reaches it
+    waiting_.erase(std::remove_if(waiting_.begin(), waiting_.end(), [&](const Task& t) { return t.ticket == ticket; }),
+                   waiting_.end());
+    return;
+  }
+  replace_worker_of(*ticket);
+}
+
+void LivePool::replace_worker_of(Ticket& ticket) {
+  if (ticket.ran || stopping_ || overrunning_ >= workers_) return;
+  ticket.replaced = true;
+  ++overrunning_;
+  --running_;
+  start_worker();
 }
 
 LivePool::~LivePool() {
@@ -46,9 +87,13 @@ LivePool::Outcome LivePool::run(Job job) {
     waiting_.push_back({std::move(job), ticket});
   }
   wake_.notify_one();
-  std::unique_lock<std::mutex> lock(ticket->mutex);
-  if (ticket->finished.wait_for(lock, time_limit_, [&] { return ticket->done; })) return Outcome::done;
-  ticket->abandoned = true;
+  {
+    std::unique_lock<std::mutex> lock(ticket->mutex);
+    if (ticket->finished.wait_for(lock, time_limit_, [&] { return ticket->done; })) return Outcome::done;
+    ticket->abandoned = true;
+  }
+  const std::lock_guard<std::mutex> lock(mutex_);
+  give_up(ticket);
   return Outcome::timed_out;
 }
 
@@ -63,6 +108,7 @@ void LivePool::work() {
       task = std::move(waiting_.front());
       waiting_.pop_front();
       ++running_;
+      task.ticket->started = true;
     }
     bool skip;
     {
@@ -76,16 +122,27 @@ void LivePool::work() {
         std::fprintf(stderr, "elbow serve: live FE job failed: %s\n", e.what());
       }
     }
+    bool leave = false;
     {
       // Free before the caller hears of it: its next query must find the worker free.
       const std::lock_guard<std::mutex> lock(mutex_);
-      --running_;
+      task.ticket->ran = true;
+      leave = task.ticket->replaced;
+      if (leave)
+        --overrunning_;
+      else
+        --running_;
     }
     {
       const std::lock_guard<std::mutex> lock(task.ticket->mutex);
       task.ticket->done = true;
     }
     task.ticket->finished.notify_all();
+    if (leave) {  // a replacement has this worker's place
+      const std::lock_guard<std::mutex> lock(mutex_);
+      exited_.push_back(std::this_thread::get_id());
+      return;
+    }
   }
 }
 

@@ -3,6 +3,12 @@
 // a fixed number of workers, each owning its own models (their warm state, and the live
 // source's cache, persist between the jobs it runs), and a bounded queue. A caller waits at
 // most the time limit; a full queue refuses at once. Table-only queries never come here.
+//
+// A job still running when its caller gives up keeps its thread to the end (an FE solve
+// cannot be interrupted), but not its place: a fresh worker (cold models) takes over, so the
+// pool keeps serving at full strength, and the old thread leaves when its job ends. At most
+// `workers` such overrunning jobs are replaced at a time (the CPU they take is bounded);
+// beyond that a stuck job holds its worker until it ends.
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -44,6 +50,8 @@ class LivePool {
   // writes (a timed-out job still runs to its end, and its result is dropped).
   Outcome run(Job job);
   std::chrono::milliseconds time_limit() const { return time_limit_; }
+  // Jobs that overran their caller's limit and were handed a replacement worker, still running.
+  int overrunning() const;
 
  private:
   struct Ticket;
@@ -52,15 +60,21 @@ class LivePool {
     std::shared_ptr<Ticket> ticket;
   };
   void work();
+  void give_up(const std::shared_ptr<Ticket>& ticket);  // its caller timed out; under mutex_
+  void replace_worker_of(Ticket& ticket);               // under mutex_
+  void start_worker();                      // under mutex_
 
+  int workers_;
   std::size_t capacity_;  // running + waiting
   std::chrono::milliseconds time_limit_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Task> waiting_;
-  std::size_t running_ = 0;
+  std::size_t running_ = 0;  // jobs on the workers that count, overrunning ones not
+  int overrunning_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> threads_;
+  std::vector<std::thread::id> exited_;  // threads of overrunning jobs that have ended, to join
 };
 
 }  // namespace elbow::service

@@ -314,7 +314,8 @@ LookupService::Solved LookupService::solve_live(const LoadedTable& table, const 
   busy.error = outcome == LivePool::Outcome::queue_full
                    ? "the live FE queue is full; retry later"
                    : "live FE did not answer within " + std::to_string(pool_->time_limit().count()) +
-                         " ms (--live-timeout-s); retry later: the solve goes on and its states are kept";
+                         " ms (--live-timeout-s); retry later (the overrunning solve ends on its own thread while a fresh "
+                         "worker takes its place)";
   return busy;
 }
 
