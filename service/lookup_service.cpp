@@ -1,7 +1,10 @@
 #include "service/lookup_service.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <optional>
 #include <string_view>
@@ -133,6 +136,17 @@ void write_answers(eq::JsonWriter& w, const SolveQuery& q, const LookupService::
   w.begin_array();
   for (const eq::Answer& a : s.answers) one(a);
   w.end_array();
+}
+
+// Reserves a text buffer of tens of MB in 2 MB pages where the system allows it: with 4 kB
+// pages the first touch of each page costs a fault, and on a virtual machine those faults
+// took longer than formatting the text that fills them.
+void reserve_large(std::string& s, std::size_t bytes) {
+  s.reserve(bytes);
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(s.data()) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(s.data()) + s.capacity()) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
 }
 
 // Below this many queries a body is solved on the request's own thread.
@@ -357,7 +371,8 @@ struct LookupService::Part {
 
 void LookupService::solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on,
                                bool was_array, Part& part) const {
-  part.body.reserve((part.end - part.begin) * 640);  // a forward answer is about 620 bytes
+  part.body = take_buffer();
+  reserve_large(part.body, (part.end - part.begin) * 720);  // a forward answer is 600-700 bytes
   eq::JsonWriter w(part.body);
   for (std::size_t i = part.begin; i < part.end; ++i) {
     // A failure of one query of an array names it: "[i].field: ..." or "[i]: ...".
@@ -388,6 +403,21 @@ void LookupService::solve_part(const std::vector<SolveQuery>& queries, const std
     part.status = std::max(part.status, s.status);
     write_answers(w, queries[i], s);
   }
+}
+
+std::string LookupService::take_buffer() const {
+  const std::lock_guard<std::mutex> lock(buffers_mutex_);
+  if (buffers_.empty()) return {};
+  std::string b = std::move(buffers_.back());
+  buffers_.pop_back();
+  return b;
+}
+
+void LookupService::give_back(std::string buffer) const {
+  constexpr std::size_t kKept = 2;  // one large batch on two cores: tens of MB kept, not more
+  buffer.clear();
+  const std::lock_guard<std::mutex> lock(buffers_mutex_);
+  if (buffers_.size() < kKept) buffers_.push_back(std::move(buffer));
 }
 
 HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) const {
@@ -422,7 +452,7 @@ HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) c
   std::size_t size = 2;
   for (const Part& p : split) size += p.body.size() + 1;
   std::string body;
-  body.reserve(size);
+  reserve_large(body, size);
   body += was_array ? "[" : "";
   int status = 200, failed = 0;
   std::string first_error;
@@ -433,6 +463,7 @@ HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) c
     status = std::max(status, p.status);
     if (p.begin != 0 && p.begin != p.end) body += ',';
     body += p.body;
+    give_back(std::move(p.body));
   }
   if (was_array) body += ']';
   HttpResponse out;

@@ -5,6 +5,7 @@
 // pool when there is a model, and the JSON of every answer is eq::answer_to_json's, the
 // `elbow solve --json` one.
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -52,8 +53,15 @@ class LookupService {
   };
   static const Route kRoutes[];
 
+  // The batch parts' text buffers, kept between requests: a fresh buffer of tens of MB costs
+  // more in page faults than the formatting that fills it.
+  std::string take_buffer() const;
+  void give_back(std::string buffer) const;
+
   TableSet& tables_;
   LivePool* pool_;
+  mutable std::mutex buffers_mutex_;
+  mutable std::vector<std::string> buffers_;
 };
 
 }  // namespace elbow::service
