@@ -1,6 +1,9 @@
 // The one translation unit that includes cpp-httplib (0.11, Debian 12's libcpp-httplib-dev).
 #include "service/http.hpp"
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <httplib.h>
 
 #include <atomic>
@@ -51,7 +54,18 @@ HttpServer::HttpServer(const HttpServerOptions& options, HttpHandler handler, st
   impl_->too_large_body = std::move(too_large_body);
   auto& s = impl_->server;
   const int threads = options.threads;
-  s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  // The HTTP threads (and the batch helpers they start) block the stop and reload signals, so
+  // the kernel hands those to a thread that is not in the middle of a request's poll or send:
+  // an EINTR there would drop the answer of a request in flight.
+  s.new_task_queue = [threads] {
+    sigset_t stop, old;
+    sigemptyset(&stop);
+    for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&stop, sig);
+    ::pthread_sigmask(SIG_BLOCK, &stop, &old);
+    auto* pool = new httplib::ThreadPool(static_cast<std::size_t>(threads));  // its threads inherit the mask
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    return pool;
+  };
   s.set_payload_max_length(options.max_body_bytes);
   // httplib closes a connection after 5 requests by default; clients of a lookup service keep
   // theirs for the whole session. An idle connection still ends after keep_alive_timeout_s.
