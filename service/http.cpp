@@ -1,6 +1,9 @@
 // The one translation unit that includes cpp-httplib (0.11, Debian 12's libcpp-httplib-dev).
 #include "service/http.hpp"
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <httplib.h>
 
 #include <atomic>
@@ -24,10 +27,14 @@ HttpRequest to_request(const httplib::Request& in) {
   return r;
 }
 
-void fill(httplib::Response& out, const HttpResponse& r) {
+// What httplib's set_content does, but the body moved, not copied: a batch's answer is tens of MB.
+void fill(httplib::Response& out, HttpResponse&& r) {
   out.status = r.status;
   for (const auto& [k, v] : r.headers) out.set_header(k, v);
-  out.set_content(r.body, r.content_type.c_str());
+  out.body = std::move(r.body);
+  const auto old = out.headers.equal_range("Content-Type");
+  out.headers.erase(old.first, old.second);
+  out.set_header("Content-Type", r.content_type);
 }
 
 }  // namespace
@@ -47,7 +54,18 @@ HttpServer::HttpServer(const HttpServerOptions& options, HttpHandler handler, st
   impl_->too_large_body = std::move(too_large_body);
   auto& s = impl_->server;
   const int threads = options.threads;
-  s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  // The HTTP threads (and the batch helpers they start) block the stop and reload signals, so
+  // the kernel hands those to a thread that is not in the middle of a request's poll or send:
+  // an EINTR there would drop the answer of a request in flight.
+  s.new_task_queue = [threads] {
+    sigset_t stop, old;
+    sigemptyset(&stop);
+    for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&stop, sig);
+    ::pthread_sigmask(SIG_BLOCK, &stop, &old);
+    auto* pool = new httplib::ThreadPool(static_cast<std::size_t>(threads));  // its threads inherit the mask
+    ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    return pool;
+  };
   s.set_payload_max_length(options.max_body_bytes);
   // httplib closes a connection after 5 requests by default; clients of a lookup service keep
   // theirs for the whole session. An idle connection still ends after keep_alive_timeout_s.
@@ -142,7 +160,7 @@ HttpResponse HttpClient::send(const std::string& method, const std::string& path
   if (!res) throw std::runtime_error(method + " " + path + ": " + httplib::to_string(res.error()));
   HttpResponse r;
   r.status = res->status;
-  r.body = res->body;
+  r.body = std::move(res->body);
   r.content_type = res->get_header_value("Content-Type");
   for (const auto& [k, v] : res->headers) r.headers.emplace_back(k, v);
   return r;

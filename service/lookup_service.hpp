@@ -5,7 +5,9 @@
 // pool when there is a model, and the JSON of every answer is eq::answer_to_json's, the
 // `elbow solve --json` one.
 #include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "service/http.hpp"
 #include "service/live_pool.hpp"
@@ -26,6 +28,7 @@ class LookupService {
   static HttpResponse error(int status, const std::string& message, const std::string& field = "");
 
   struct Solved;  // one query's answers and status (lookup_service.cpp)
+  struct Part;    // a contiguous part of a batch, solved on one thread (lookup_service.cpp)
 
  private:
   HttpResponse healthz(const HttpRequest& r) const;
@@ -40,6 +43,8 @@ class LookupService {
   HttpResponse series(const HttpRequest& r) const { return solve(eq::Scenario::series, r); }
   Solved solve_one(const LoadedTable& table, const SolveQuery& q) const;
   Solved solve_live(const LoadedTable& table, const SolveQuery& q, bool whole_live) const;
+  void solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on, bool was_array,
+                  Part& part) const;
 
   struct Route {
     const char* method;
@@ -48,8 +53,15 @@ class LookupService {
   };
   static const Route kRoutes[];
 
+  // The batch parts' text buffers, kept between requests: a fresh buffer of tens of MB costs
+  // more in page faults than the formatting that fills it.
+  std::string take_buffer() const;
+  void give_back(std::string buffer) const;
+
   TableSet& tables_;
   LivePool* pool_;
+  mutable std::mutex buffers_mutex_;
+  mutable std::vector<std::string> buffers_;
 };
 
 }  // namespace elbow::service
