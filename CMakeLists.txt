@@ -67,6 +67,7 @@ install(FILES ${ELBOW_DATA_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/elbow COM
 add_subdirectory(common)
 add_subdirectory(fe_core)
 add_subdirectory(equilibrium)
+add_subdirectory(model)
 add_subdirectory(tabulate)
 add_subdirectory(apps)
 add_subdirectory(service)

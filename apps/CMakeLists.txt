@@ -3,7 +3,7 @@
 # one FE state of a muscle (muscle_force).
 set(ELBOW_FRONTEND_SOURCES force_setup.cpp solve_backend.cpp muscle_force.cpp)
 add_library(elbow_frontend STATIC ${ELBOW_FRONTEND_SOURCES})
-target_link_libraries(elbow_frontend PUBLIC elbow_fe elbow_equilibrium elbow_model nlohmann_json::nlohmann_json)
+target_link_libraries(elbow_frontend PUBLIC elbow_fe elbow_equilibrium elbow_model elbow_tabulate nlohmann_json::nlohmann_json)
 
 # The `elbow` command-line program: one thin file per group of subcommands.
 file(GLOB ELBOW_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 

@@ -9,7 +9,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/block_problem.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

@@ -17,10 +17,11 @@
 #include "common/data_files.hpp"
 #include "equilibrium/output_file.hpp"
 #include "equilibrium/paper_import.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/calibration.hpp"
-#include "tabulate/lever_arm_fit.hpp"
+#include "common/errors.hpp"
+#include "model/calibration.hpp"
+#include "model/lever_arm_fit.hpp"
 #include "tabulate/tabulator.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::app {
 namespace {

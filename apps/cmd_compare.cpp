@@ -13,11 +13,11 @@
 #include "apps/commands.hpp"
 #include "common/data_files.hpp"
 #include "apps/force_setup.hpp"
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 #include "equilibrium/effective_lever_arms.hpp"
 #include "equilibrium/paper_comparison.hpp"
 #include "equilibrium/predictor_corrector.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "apps/block_problem.hpp"
 #include "apps/commands.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/material.hpp"
 
 namespace elbow::app {

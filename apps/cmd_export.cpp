@@ -13,9 +13,10 @@
 #include "apps/sto_writer.hpp"
 #include "equilibrium/engine.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_mesh.hpp"
+#include "common/errors.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_mesh.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::app {
 namespace {

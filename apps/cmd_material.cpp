@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/material.hpp"
 
 namespace elbow::app {

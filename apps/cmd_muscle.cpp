@@ -8,10 +8,11 @@
 #include "apps/commands.hpp"
 #include "common/data_files.hpp"
 #include "apps/muscle_force.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "equilibrium/lever_arms.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/attachment_lever_arms.hpp"
+#include "model/model_config.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::app {
 namespace {

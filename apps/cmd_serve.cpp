@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "service/http.hpp"
 #include "service/live_pool.hpp"
 #include "service/lookup_service.hpp"

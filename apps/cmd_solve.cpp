@@ -14,11 +14,11 @@
 #include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
 #include "equilibrium/answer_json.hpp"
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

@@ -3,7 +3,7 @@
 
 #include "apps/commands.hpp"
 #include "common/data_files.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 #include "tabulate/tabulate_run.hpp"
 
 namespace elbow::app {

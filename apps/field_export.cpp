@@ -8,8 +8,8 @@
 #include <unistd.h>
 
 #include "equilibrium/engine.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/vtu_output.hpp"
+#include "common/errors.hpp"
+#include "model/vtu_output.hpp"
 
 namespace elbow::app {
 namespace {

@@ -4,9 +4,10 @@
 
 #include "common/data_files.hpp"
 #include "equilibrium/force_source.hpp"
-#include "equilibrium/sha256.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/live_force_source.hpp"
+#include "common/sha256.hpp"
+#include "common/errors.hpp"
+#include "model/live_force_source.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::app {
 namespace {
@@ -31,7 +32,7 @@ ForceSetup load_force_setup(const ForceSetupRequest& request) {
   setup.model_path = use_default_model ? model::default_model_path() : request.model;
   if (setup.model_path.empty()) return setup;
 
-  const std::string raw_sha256 = eq::sha256_file_hex(setup.model_path);  // InputError if unreadable
+  const std::string raw_sha256 = sha256_file_hex(setup.model_path);  // InputError if unreadable
   try {
     setup.model = model::load_model_config(setup.model_path);
   } catch (const InputError&) {

@@ -13,7 +13,7 @@
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/table_file.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::app {
 

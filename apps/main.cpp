@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "apps/commands.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace {
 

@@ -1,8 +1,9 @@
 #include "apps/muscle_force.hpp"
 
-#include "fe_core/errors.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/vtu_output.hpp"
+#include "common/errors.hpp"
+#include "model/model_config.hpp"
+#include "model/vtu_output.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::app {
 

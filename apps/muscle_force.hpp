@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tabulate/muscle_model.hpp"
+#include "model/muscle_model.hpp"
 
 namespace elbow::app {
 

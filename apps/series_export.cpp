@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "apps/sto_writer.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

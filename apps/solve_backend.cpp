@@ -1,6 +1,6 @@
 #include "apps/solve_backend.hpp"
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 

@@ -7,7 +7,7 @@
 
 #include <unistd.h>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

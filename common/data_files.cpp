@@ -7,7 +7,7 @@
 #include <system_error>
 #include <vector>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <Eigen/Dense>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 

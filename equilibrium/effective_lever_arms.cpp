@@ -10,7 +10,7 @@
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/lever_arms.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "equilibrium/root_solvers.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {
@@ -32,7 +32,7 @@ void require_activation(double v, const char* name) {
 void require_angle(double v, const char* name) {
   require_finite(v, name);
   if (v < kThetaMin_deg || v > kThetaMax_deg)
-    throw InputError(std::string(name) + " = " + fmt(v) + " deg is outside [10, 150]");
+    throw InputError(std::string(name) + " = " + fmt(v) + " deg is outside " + theta_range_text());
 }
 
 void require_tolerance(const SolveOptions& o) {

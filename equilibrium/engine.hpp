@@ -2,7 +2,7 @@
 // The equilibrium engine (MODEL.md §7): solve the moment balance of MODEL.md §1 for one of
 // θ, α_B, α_T, F given the other three. Used by the CLI, and later by the service and the
 // Python module. Forces come from a ForceSource: a table, or a table with live-FE fallback
-// (tabulate/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
+// (model/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
 // equilibrium on live FE with the table's answer as predictor.
 #include <functional>
 #include <memory>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/domain.hpp"
 #include "equilibrium/force_source.hpp"
 
 namespace elbow::eq {
@@ -29,8 +30,6 @@ std::string moment_mode_name(MomentMode mode);
 Muscle parse_muscle(const std::string& name);
 std::string muscle_name(Muscle muscle);
 
-inline constexpr double kThetaMin_deg = 10.0;   // MODEL.md §1 physiological range
-inline constexpr double kThetaMax_deg = 150.0;  // MODEL.md §1
 inline constexpr double kSecantTheta0_deg = 60.0;  // paper §2.6.1: θ⁽⁰⁾ = 60°
 inline constexpr double kSecantAlphaOffset = 0.01; // paper eq. 33: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
 

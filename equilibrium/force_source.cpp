@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

@@ -10,7 +10,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

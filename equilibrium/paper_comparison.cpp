@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

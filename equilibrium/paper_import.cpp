@@ -10,10 +10,10 @@
 #include <set>
 #include <sstream>
 
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 #include "equilibrium/lever_arms.hpp"
-#include "equilibrium/sha256.hpp"
-#include "fe_core/errors.hpp"
+#include "common/sha256.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "equilibrium/nlopt_minimizer.hpp"
+#include "common/nlopt_minimizer.hpp"
 
 namespace elbow::eq {
 namespace {

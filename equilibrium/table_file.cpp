@@ -17,7 +17,7 @@
 
 #include "equilibrium/isolated_call.hpp"
 #include "equilibrium/output_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {

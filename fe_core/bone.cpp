@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::fe {
 

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::fe {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::fe {
 

@@ -20,7 +20,7 @@
 #include "apps/solve_backend.hpp"
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/predictor_corrector.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace py = pybind11;
 

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::service {
 namespace {

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "equilibrium/engine.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::service {
 

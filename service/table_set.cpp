@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::service {
 namespace {

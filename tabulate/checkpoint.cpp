@@ -15,8 +15,8 @@
 #include <utility>
 
 #include "equilibrium/output_file.hpp"
-#include "equilibrium/sha256.hpp"
-#include "fe_core/errors.hpp"
+#include "common/sha256.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {
@@ -61,7 +61,7 @@ std::string checkpoint_frame(const std::string& payload) {
   std::string frame;
   const std::uint64_t n = payload.size();
   frame.append(reinterpret_cast<const char*>(&n), sizeof n);
-  frame += eq::sha256_hex(payload);
+  frame += sha256_hex(payload);
   frame += payload;
   return frame;
 }
@@ -76,7 +76,7 @@ std::optional<std::pair<std::string, std::size_t>> frame_at(const std::string& b
   if (bytes.size() - pos - kFrameHeaderLength < n) return std::nullopt;
   const std::string_view digest(bytes.data() + pos + sizeof n, kDigestLength);
   std::string payload = bytes.substr(pos + kFrameHeaderLength, n);
-  if (eq::sha256_hex(payload) != digest) return std::nullopt;
+  if (sha256_hex(payload) != digest) return std::nullopt;
   return std::pair{std::move(payload), pos + kFrameHeaderLength + std::size_t(n)};
 }
 

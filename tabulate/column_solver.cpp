@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {

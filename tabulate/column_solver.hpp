@@ -25,12 +25,12 @@
 
 #include <Eigen/Core>
 
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "common/domain.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_model.hpp"
 
 namespace elbow::model {
 
-inline constexpr std::array<const char*, 2> kMuscleNames{"biceps", "triceps"};
 int muscle_index(const std::string& name);  // throws InputError for other names
 
 // One (θ, α) node. Force-like values are NaN where the solve failed (converged = 0), so a

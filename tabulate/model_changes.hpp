@@ -5,7 +5,7 @@
 #include <array>
 #include <string>
 
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

@@ -1,21 +1,25 @@
 #include "tabulate/tabulate_run.hpp"
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <thread>
 
 #include "equilibrium/output_file.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "tabulate/checkpoint.hpp"
-#include "tabulate/lever_arm_fit.hpp"
+#include "model/lever_arm_fit.hpp"
 #include "tabulate/model_changes.hpp"
 #include "tabulate/mpi_ranks.hpp"
 #include "tabulate/progress.hpp"
 #include "tabulate/tabulator.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::model {
 namespace {
@@ -140,138 +144,114 @@ std::vector<ColumnId> decode_ids(const std::string& s) {
   return ids;
 }
 
-// Every rank builds the same job from the same options; the root alone owns the checkpoint
-// and the table, deals out the segments still to do and collects the others' columns as
-// they finish.
-TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
-  if (o.out_path.empty()) throw InputError("--out is required");
-  if (o.threads < 0) throw InputError("--threads must be >= 1");
-  // Before any solve: a run of hours must not end on an output it may not replace.
-  eq::check_output_path(o.out_path);
-  eq::check_output_path(checkpoint_path(o.out_path));
-  const bool root = ranks.is_root();
-  if (!root) o.quiet = true;
-  TabulationJob job = make_job(o);
-  const std::optional<eq::ForceTable> old = plan_only_changed(job, o);
-  const std::string ckpt = checkpoint_path(o.out_path);
-  const std::string header = job.checkpoint_header();
-
+// What the root knows before any solve: the columns restored from the checkpoint of an
+// interrupted run, the writer that appends to that checkpoint, and the columns still to do.
+struct Restored {
   ColumnMap done;
-  std::size_t restored_bad = 0;
+  std::size_t non_converged = 0;
   std::optional<CheckpointWriter> writer;
   std::vector<ColumnId> todo;
-  if (root) {
-    if (std::filesystem::exists(std::filesystem::symlink_status(ckpt))) {
-      if (!o.resume)
-        throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
-      const CheckpointContents contents = read_checkpoint(ckpt, header);
-      for (const std::string& rec : contents.records) {
-        ColumnResult c = decode_column(rec);
-        check_restored(c, job, ckpt);
-        restored_bad += count_non_converged(c);
-        done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
-      }
-      if (contents.corrupt_records > 0 && !o.quiet)
-        std::fprintf(stderr,
-                     "tabulate: skipped %zu corrupt record(s) in the middle of %s (checksum mismatch); kept the %zu "
-                     "intact ones, their columns are solved again\n",
-                     contents.corrupt_records, ckpt.c_str(), contents.records.size());
-      if (contents.dropped_torn_frame && !o.quiet)
-        std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
-      writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));
-    } else {
-      writer.emplace(CheckpointWriter::create(ckpt, header));
-    }
-    for (const ColumnId& id : job_columns(job))
-      if (!done.count(id)) todo.push_back(id);
-  }
-  std::string todo_bytes = encode_ids(todo);
-  ranks.broadcast(todo_bytes);
-  todo = decode_ids(todo_bytes);
-  // Every rank plans the same segments from the same job and list, most expensive first.
-  // One process: its threads take them in that order. Several ranks: the root deals them
-  // out one at a time to whichever thread, on any rank, falls idle (a static split by the
-  // cost estimate would leave one rank idle for the last sixth of a full tabulation).
-  std::vector<SegmentWork> plan = plan_segments(job, todo);
-  const std::size_t n_columns = done.size() + todo.size();
-  const bool dealt = ranks.size() > 1 && !plan.empty();
+};
 
-  TabulateSummary summary;
-  summary.columns_restored = done.size();
-  Progress progress(n_columns * job.points_per_column(), done.size() * job.points_per_column(), restored_bad, o.quiet);
-  const int default_threads = ranks.size() > 1 ? 1 : int(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = o.threads > 0 ? o.threads : default_threads;
-  // The root polls MPI between local results, so it waits less when other ranks report.
-  const auto poll = std::chrono::milliseconds(ranks.size() > 1 ? 20 : 200);
-  {
-    const std::size_t n_plan = plan.size();
-    ColumnPool pool(job, std::move(plan), threads, dealt ? ColumnPool::Dealing::granted : ColumnPool::Dealing::all);
-    auto store = [&](ColumnResult c) {
-      writer->append(encode_column(c));
-      progress.add(c.points.size(), count_non_converged(c));
-      ++summary.columns_solved;
-      done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
-    };
-    if (root) {
-      std::size_t next = 0;  // the next segment of the plan to deal out
-      std::vector<bool> told_to_end(std::size_t(ranks.size()), false);
-      const auto answer_requests = [&] {
-        for (int r : ranks.work_requests()) {
-          const bool more = next < n_plan;
-          ranks.grant_work(r, more ? long(next++) : -1L);
-          if (!more) told_to_end[std::size_t(r)] = true;
-        }
-      };
-      while (summary.columns_solved < todo.size()) {
-        if (dealt) {
-          while (next < n_plan && pool.wants_work()) pool.grant(next++);
-          if (next == n_plan) pool.end_grants();
-          answer_requests();
-        }
-        for (ColumnResult& c : pool.collect(poll)) store(std::move(c));
-        for (const std::string& bytes : ranks.receive_at_root()) {
-          ColumnResult c = decode_column(bytes);
-          check_restored(c, job, "MPI message");
-          store(std::move(c));
-        }
-        progress.tick();
-      }
-      // Every other rank asks once more when it runs dry; it may leave only when told so.
-      if (dealt) {
+Restored restore_or_start(const TabulationJob& job, const TabulateOptions& o, const std::string& ckpt) {
+  Restored r;
+  const std::string header = job.checkpoint_header();
+  if (std::filesystem::exists(std::filesystem::symlink_status(ckpt))) {
+    if (!o.resume)
+      throw InputError(ckpt + ": a checkpoint of an interrupted run exists; pass --resume to continue it or delete it");
+    const CheckpointContents contents = read_checkpoint(ckpt, header);
+    for (const std::string& rec : contents.records) {
+      ColumnResult c = decode_column(rec);
+      check_restored(c, job, ckpt);
+      r.non_converged += count_non_converged(c);
+      r.done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+    }
+    if (contents.corrupt_records > 0 && !o.quiet)
+      std::fprintf(stderr,
+                   "tabulate: skipped %zu corrupt record(s) in the middle of %s (checksum mismatch); kept the %zu "
+                   "intact ones, their columns are solved again\n",
+                   contents.corrupt_records, ckpt.c_str(), contents.records.size());
+    if (contents.dropped_torn_frame && !o.quiet)
+      std::fprintf(stderr, "tabulate: dropped a torn record at the end of %s\n", ckpt.c_str());
+    r.writer.emplace(CheckpointWriter::resume(ckpt, contents.valid_bytes));
+  } else {
+    r.writer.emplace(CheckpointWriter::create(ckpt, header));
+  }
+  for (const ColumnId& id : job_columns(job))
+    if (!r.done.count(id)) r.todo.push_back(id);
+  return r;
+}
+
+// The root: deals segments to its own threads and, one at a time, to the other ranks' idle
+// threads; stores every finished column, its own or received, until all todo columns are in,
+// then answers the other ranks' last requests so that each leaves only when told to.
+void run_root(ColumnPool& pool, std::size_t n_plan, bool dealt, const Ranks& ranks, std::chrono::milliseconds poll,
+              std::size_t n_todo, const TabulationJob& job, const std::function<void(ColumnResult)>& store,
+              const std::size_t& n_stored, Progress& progress) {
+  std::size_t next = 0;  // the next segment of the plan to deal out
+  std::vector<bool> told_to_end(std::size_t(ranks.size()), false);
+  const auto answer_requests = [&] {
+    for (int r : ranks.work_requests()) {
+      const bool more = next < n_plan;
+      ranks.grant_work(r, more ? long(next++) : -1L);
+      if (!more) told_to_end[std::size_t(r)] = true;
+    }
+  };
+  while (n_stored < n_todo) {
+    if (dealt) {
+      while (next < n_plan && pool.wants_work()) pool.grant(next++);
+      if (next == n_plan) pool.end_grants();
+      answer_requests();
+    }
+    for (ColumnResult& c : pool.collect(poll)) store(std::move(c));
+    for (const std::string& bytes : ranks.receive_at_root()) {
+      ColumnResult c = decode_column(bytes);
+      check_restored(c, job, "MPI message");
+      store(std::move(c));
+    }
+    progress.tick();
+  }
+  if (!dealt) return;
+  pool.end_grants();
+  while (std::count(told_to_end.begin() + 1, told_to_end.end(), false) > 0) {
+    answer_requests();
+    std::this_thread::sleep_for(poll);
+  }
+}
+
+// Any other rank: asks the root for a segment whenever a thread is idle, and sends every
+// finished column to the root. Returns the number of columns sent.
+std::size_t run_worker(ColumnPool& pool, bool dealt, const Ranks& ranks, std::chrono::milliseconds poll) {
+  bool asked = false, ended = !dealt;
+  std::size_t n_sent = 0;
+  while (!ended || !pool.all_collected()) {
+    if (!ended && !asked && pool.wants_work()) {
+      ranks.request_work();
+      asked = true;
+    }
+    long index = -1;
+    if (asked && ranks.receive_grant(index)) {
+      asked = false;
+      if (index < 0) {
+        ended = true;
         pool.end_grants();
-        while (std::count(told_to_end.begin() + 1, told_to_end.end(), false) > 0) {
-          answer_requests();
-          std::this_thread::sleep_for(poll);
-        }
+      } else {
+        pool.grant(std::size_t(index));
       }
-    } else {
-      bool asked = false, ended = !dealt;
-      std::size_t n_sent = 0;
-      while (!ended || !pool.all_collected()) {
-        if (!ended && !asked && pool.wants_work()) {
-          ranks.request_work();
-          asked = true;
-        }
-        long index = -1;
-        if (asked && ranks.receive_grant(index)) {
-          asked = false;
-          if (index < 0) {
-            ended = true;
-            pool.end_grants();
-          } else {
-            pool.grant(std::size_t(index));
-          }
-        }
-        for (const ColumnResult& c : pool.collect(poll)) {
-          ranks.send_to_root(encode_column(c));
-          ++n_sent;
-        }
-      }
-      summary.columns_solved = n_sent;
-      return summary;
+    }
+    for (const ColumnResult& c : pool.collect(poll)) {
+      ranks.send_to_root(encode_column(c));
+      ++n_sent;
     }
   }
+  return n_sent;
+}
 
+// The root, once every column is in: the table (with the muscles --only-changed copies), the
+// checkpoint removed, and the summary line.
+void write_result(const TabulationJob& job, const TabulateOptions& o, const std::optional<eq::ForceTable>& old,
+                  const ColumnMap& done, CheckpointWriter& writer, const Ranks& ranks, int threads, std::size_t n_points,
+                  Progress& progress, TabulateSummary& summary) {
   std::array<const eq::MuscleTable*, 2> copied{};
   if (old)
     for (int m = 0; m < 2; ++m)
@@ -281,7 +261,7 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
         summary.copied_muscles.push_back(kMuscleNames[std::size_t(m)]);
       }
   eq::write_table(o.out_path, assemble_table(job, done, copied));
-  writer->remove();
+  writer.remove();
   summary.wrote_table = true;
 
   std::string note = std::to_string(ranks.size()) + (ranks.size() == 1 ? " rank" : " ranks") + " x " +
@@ -295,9 +275,60 @@ TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
     note += "; without contact: " + std::to_string(summary.non_converged_no_contact) + " non-converged";
   }
   progress.finish(note);
-  summary.points = n_columns * job.points_per_column();
+  summary.points = n_points;
   summary.non_converged = progress.non_converged();
   summary.wall_s = progress.wall_s();
+}
+
+// Every rank builds the same job from the same options; the root alone owns the checkpoint
+// and the table, deals out the segments still to do and collects the others' columns as
+// they finish.
+TabulateSummary run_on_ranks(TabulateOptions o, const Ranks& ranks) {
+  if (o.out_path.empty()) throw InputError("--out is required");
+  if (o.threads < 0) throw InputError("--threads must be >= 1");
+  // Before any solve: a run of hours must not end on an output it may not replace.
+  eq::check_output_path(o.out_path);
+  eq::check_output_path(checkpoint_path(o.out_path));
+  const bool root = ranks.is_root();
+  if (!root) o.quiet = true;
+  TabulationJob job = make_job(o);
+  const std::optional<eq::ForceTable> old = plan_only_changed(job, o);
+  Restored state = root ? restore_or_start(job, o, checkpoint_path(o.out_path)) : Restored{};
+  std::string todo_bytes = encode_ids(state.todo);
+  ranks.broadcast(todo_bytes);
+  const std::vector<ColumnId> todo = decode_ids(todo_bytes);
+  // Every rank plans the same segments from the same job and list, most expensive first.
+  // One process: its threads take them in that order. Several ranks: the root deals them
+  // out one at a time to whichever thread, on any rank, falls idle (a static split by the
+  // cost estimate would leave one rank idle for the last sixth of a full tabulation).
+  std::vector<SegmentWork> plan = plan_segments(job, todo);
+  const std::size_t n_plan = plan.size(), n_columns = state.done.size() + todo.size();
+  const bool dealt = ranks.size() > 1 && !plan.empty();
+
+  TabulateSummary summary;
+  summary.columns_restored = state.done.size();
+  Progress progress(n_columns * job.points_per_column(), state.done.size() * job.points_per_column(),
+                    state.non_converged, o.quiet);
+  const int default_threads = ranks.size() > 1 ? 1 : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : default_threads;
+  // The root polls MPI between local results, so it waits less when other ranks report.
+  const auto poll = std::chrono::milliseconds(ranks.size() > 1 ? 20 : 200);
+  {
+    ColumnPool pool(job, std::move(plan), threads, dealt ? ColumnPool::Dealing::granted : ColumnPool::Dealing::all);
+    if (!root) {
+      summary.columns_solved = run_worker(pool, dealt, ranks, poll);
+      return summary;
+    }
+    const auto store = [&](ColumnResult c) {
+      state.writer->append(encode_column(c));
+      progress.add(c.points.size(), count_non_converged(c));
+      ++summary.columns_solved;
+      state.done[ColumnId{c.muscle, c.theta_index}] = std::move(c);
+    };
+    run_root(pool, n_plan, dealt, ranks, poll, todo.size(), job, store, summary.columns_solved, progress);
+  }
+  write_result(job, o, old, state.done, *state.writer, ranks, threads, n_columns * job.points_per_column(), progress,
+               summary);
   return summary;
 }
 

@@ -10,8 +10,8 @@
 #include <stdexcept>
 
 #include "equilibrium/lever_arms.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
+#include "common/errors.hpp"
+#include "model/attachment_lever_arms.hpp"
 
 namespace elbow::model {
 namespace {

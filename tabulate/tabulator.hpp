@@ -14,7 +14,7 @@
 
 #include "equilibrium/table_file.hpp"
 #include "tabulate/column_solver.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

@@ -4,7 +4,7 @@ foreach(stage fe_core equilibrium tabulate cli)
   file(GLOB stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(stage_sources)
     add_executable(${stage}_tests ${stage_sources})
-    target_link_libraries(${stage}_tests PRIVATE elbow_fe elbow_equilibrium elbow_model GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_link_libraries(${stage}_tests PRIVATE elbow_fe elbow_equilibrium elbow_model elbow_tabulate GTest::gtest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${stage}_tests PRIVATE
       ELBOW_BIN="$<TARGET_FILE:elbow>"
       ELBOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -19,6 +19,7 @@
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/tabulator.hpp"
 #include "tests/coarse_model_text.hpp"
+#include "model/validate_model.hpp"
 
 namespace fs = std::filesystem;
 

@@ -8,7 +8,7 @@
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "tests/scratch_dir.hpp"
 
 namespace elbow::eq::testing {

@@ -16,7 +16,7 @@
 
 #include "equilibrium/effective_lever_arms.hpp"
 #include "equilibrium/engine.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 #include "tests/synthetic_moment_table.hpp"
 

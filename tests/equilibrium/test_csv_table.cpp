@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "equilibrium/csv_table.hpp"
-#include "fe_core/errors.hpp"
+#include "common/csv_table.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 
 namespace elbow::eq {

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "equilibrium/engine.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 
 namespace elbow::eq {

@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "equilibrium/engine.hpp"
-#include "equilibrium/sha256.hpp"
-#include "fe_core/errors.hpp"
+#include "common/sha256.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 
 namespace elbow::eq {

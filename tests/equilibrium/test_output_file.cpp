@@ -12,7 +12,7 @@
 
 #include "equilibrium/output_file.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 
 namespace elbow::eq {

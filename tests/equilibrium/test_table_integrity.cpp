@@ -11,7 +11,7 @@
 #include <limits>
 
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fixtures.hpp"
 
 namespace elbow::eq {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "fe_core/bone.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 using namespace elbow::fe;
 

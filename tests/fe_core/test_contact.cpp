@@ -13,7 +13,7 @@
 #include "fe_core/assembly.hpp"
 #include "fe_core/bone.hpp"
 #include "fe_core/contact.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/mesh.hpp"
 #include "fe_core/static_solver.hpp"
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/material.hpp"
 
 using namespace elbow::fe;

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/mesh.hpp"
 
 using namespace elbow::fe;

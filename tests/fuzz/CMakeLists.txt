@@ -5,19 +5,20 @@
 set(ELBOW_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                          -fno-omit-frame-pointer)
 set(sanitized_sources
-  ${PROJECT_SOURCE_DIR}/equilibrium/csv_table.cpp
+  ${PROJECT_SOURCE_DIR}/common/csv_table.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/paper_import.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/table_file.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/isolated_call.cpp
   ${PROJECT_SOURCE_DIR}/equilibrium/output_file.cpp
   ${PROJECT_SOURCE_DIR}/tabulate/checkpoint.cpp
-  ${PROJECT_SOURCE_DIR}/tabulate/model_config.cpp)
+  ${PROJECT_SOURCE_DIR}/model/model_config.cpp
+  ${PROJECT_SOURCE_DIR}/model/validate_model.cpp)
 add_executable(fuzz_inputs fuzz_inputs.cpp ${sanitized_sources})
 target_compile_options(fuzz_inputs PRIVATE -O1 -g ${ELBOW_SANITIZE_FLAGS})
 target_link_options(fuzz_inputs PRIVATE ${ELBOW_SANITIZE_FLAGS})
 target_include_directories(fuzz_inputs PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(fuzz_inputs PRIVATE ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(fuzz_inputs PRIVATE elbow_model elbow_equilibrium elbow_fe tomlplusplus::tomlplusplus
+target_link_libraries(fuzz_inputs PRIVATE elbow_tabulate elbow_model elbow_equilibrium elbow_fe tomlplusplus::tomlplusplus
                                           ${HDF5_C_LIBRARIES} OpenSSL::Crypto)
 
 # 10 s per target, 50 s together (CI budget: at most 60 s of fuzzing).

@@ -23,12 +23,13 @@
 #include <string>
 #include <vector>
 
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "tabulate/checkpoint.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
+#include "model/validate_model.hpp"
 
 namespace {
 
@@ -144,7 +145,7 @@ Target batch_csv_target() {
   t.seeds = files_in(source_dir() / "tests/fuzz/corpus/batch_csv");
   t.run = [](const Bytes& b, const fs::path& file) {
     spit(file, b);
-    const elbow::eq::CsvTable csv = elbow::eq::CsvTable::read(file.string());
+    const elbow::CsvTable csv = elbow::CsvTable::read(file.string());
     for (const char* name : {"t", "theta_deg", "alpha_b", "alpha_t", "force_N"}) {
       try {
         const std::size_t c = csv.column(name);

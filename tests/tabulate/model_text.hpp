@@ -4,8 +4,9 @@
 #include <sstream>
 #include <string>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/model_config.hpp"
+#include "common/errors.hpp"
+#include "model/model_config.hpp"
+#include "model/validate_model.hpp"
 
 namespace elbow::model::testing {
 

@@ -7,9 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/calibration.hpp"
+#include "common/errors.hpp"
+#include "model/calibration.hpp"
 #include "model_text.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 

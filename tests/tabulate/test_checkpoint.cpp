@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tests/scratch_dir.hpp"
 

@@ -7,8 +7,9 @@
 #include <filesystem>
 
 #include "equilibrium/table_file.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_model.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 

@@ -1,4 +1,4 @@
-// Lines of action for the lever arms (tabulate/line_of_action.hpp; a documented deviation from
+// Lines of action for the lever arms (model/line_of_action.hpp; a documented deviation from
 // docs/model.md §2's straight line): the straight case is the old formula, a cylinder on the hinge axis
 // gives its radius with the muscle's sign, the wrapped length is tangent + arc + tangent, the
 // analytic lever arm is −dL/dθ of the path length, the path is checked over 10–150° when the
@@ -10,12 +10,13 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
-#include "tabulate/lever_arm_fit.hpp"
-#include "tabulate/line_of_action.hpp"
+#include "common/errors.hpp"
+#include "model/attachment_lever_arms.hpp"
+#include "model/lever_arm_fit.hpp"
+#include "model/line_of_action.hpp"
 #include "tabulate/model_changes.hpp"
 #include "model_text.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 

@@ -17,13 +17,14 @@
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/predictor_corrector.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/live_force_source.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "common/errors.hpp"
+#include "model/live_force_source.hpp"
+#include "model/muscle_model.hpp"
 #include "tabulate/tabulate_run.hpp"
 #include "tests/coarse_model_text.hpp"
 #include "tests/scratch_dir.hpp"
 #include "tests/tabulate/model_text.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow;
 using model::LiveForceSource;

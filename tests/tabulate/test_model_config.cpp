@@ -6,9 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/model_config.hpp"
+#include "common/errors.hpp"
+#include "model/model_config.hpp"
 #include "model_text.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 

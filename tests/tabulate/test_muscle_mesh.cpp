@@ -1,4 +1,4 @@
-// Tissue zones of the parametric muscles (tabulate/muscle_mesh.cpp). Per Gauss point they are
+// Tissue zones of the parametric muscles (model/muscle_mesh.cpp). Per Gauss point they are
 // regions of the body's own coordinates, so a uniform refinement leaves the tissue where it was;
 // per element (files without `tissue_zones`, written before the per-Gauss-point zones) they
 // follow the mesh.
@@ -9,10 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/hex27.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_mesh.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_mesh.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow;
 using namespace elbow::model;

@@ -7,9 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/muscle_model.hpp"
-#include "tabulate/vtu_output.hpp"
+#include "common/errors.hpp"
+#include "model/muscle_model.hpp"
+#include "model/vtu_output.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 

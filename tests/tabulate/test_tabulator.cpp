@@ -14,13 +14,14 @@
 #include <thread>
 
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "tabulate/checkpoint.hpp"
 #include "tabulate/column_solver.hpp"
 #include "tabulate/model_changes.hpp"
 #include "tabulate/tabulate_run.hpp"
 #include "tabulate/tabulator.hpp"
 #include "tests/coarse_model_text.hpp"
+#include "model/validate_model.hpp"
 
 using namespace elbow::model;
 namespace fs = std::filesystem;
@@ -110,7 +111,7 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
   for (int m = 0; m < 2; ++m) {
     const auto& table = m == 0 ? t1.biceps : t1.triceps;
     for (std::size_t i = 0; i < theta.size(); ++i) {
-      MuscleModel live(model.config, kMuscleNames[std::size_t(m)]);
+      MuscleModel live(model.config, elbow::kMuscleNames[std::size_t(m)]);
       for (std::size_t j = 0; j < alpha.size(); ++j) {
         const MuscleState s = live.solve(theta[i], alpha[j]);
         ASSERT_TRUE(s.converged);
@@ -242,7 +243,7 @@ TEST_F(Tabulator, RunRefusesStaleOrForeignCheckpointAndResumesAMatchingOne) {
     std::filesystem::remove(checkpoint_path(o.out_path));  // create() never replaces a checkpoint
     CheckpointWriter w = CheckpointWriter::create(checkpoint_path(o.out_path), job.checkpoint_header());
     ColumnSolver solver(job.model.config, first.muscle,
-                        solve_reference_state(job.model.config, kMuscleNames[std::size_t(first.muscle)]));
+                        solve_reference_state(job.model.config, elbow::kMuscleNames[std::size_t(first.muscle)]));
     // A segment emits its columns in walk order once it is solved: the first two reached the
     // checkpoint before the kill.
     const std::vector<bool> wanted(first.theta_indices.size(), true);

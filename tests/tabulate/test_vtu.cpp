@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/hex27.hpp"
-#include "tabulate/vtu_output.hpp"
+#include "model/vtu_output.hpp"
 
 using namespace elbow;
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace elbow::eq {
+namespace elbow {
 
 // crs2: NLopt's controlled random search with local mutation, a global stage over the whole
 // box (the calibration's, before BOBYQA: local fits alone ended in local minima).
@@ -38,4 +38,4 @@ using Objective = std::function<double(const std::vector<double>& x)>;
 MinimizerResult minimize_bounded(const Objective& f, std::vector<double> x0, const std::vector<double>& lo,
                                  const std::vector<double>& hi, const MinimizerOptions& options);
 
-}  // namespace elbow::eq
+}  // namespace elbow

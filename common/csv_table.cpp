@@ -1,12 +1,12 @@
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 
 #include <charconv>
 #include <filesystem>
 #include <fstream>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
-namespace elbow::eq {
+namespace elbow {
 namespace {
 
 std::string trim(const std::string& s) {
@@ -81,4 +81,4 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
   return v;
 }
 
-}  // namespace elbow::eq
+}  // namespace elbow

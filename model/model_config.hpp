@@ -9,15 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "common/domain.hpp"
 #include "fe_core/bone.hpp"
 #include "fe_core/material.hpp"
 #include "fe_core/static_solver.hpp"
 
 namespace elbow::model {
-
-// The product's elbow-angle range in degrees (check_state_input, the CLI's θ axes); a line of
-// action is validated over all of it when the model file is parsed.
-inline constexpr double kThetaMinDeg = 10.0, kThetaMaxDeg = 150.0;
 
 using Vec3 = Eigen::Vector3d;
 
@@ -113,9 +110,11 @@ struct LoadedModel {
   std::string sha256;     // SHA-256 of canonical
 };
 
-// Parses TOML text; source names the file in error messages. Throws elbow::InputError.
-LoadedModel parse_model_config(const std::string& text, const std::string& source);
-LoadedModel load_model_config(const std::string& path);
+// Reads TOML text into a configuration, each key checked for its type and range; source names
+// the file in error messages. Throws elbow::InputError. What needs more than one key (a line
+// of action usable over the whole θ range) is validate_model's (model/validate_model.hpp),
+// and parse_model_config there does both.
+LoadedModel parse_model_text(const std::string& text, const std::string& source);
 // The model file's text as it is on disk; throws InputError if it cannot be read.
 std::string read_model_file(const std::string& path);
 // The shipped default configuration, upper_limb.toml in the data directory

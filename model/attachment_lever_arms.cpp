@@ -1,11 +1,11 @@
-#include "tabulate/attachment_lever_arms.hpp"
+#include "model/attachment_lever_arms.hpp"
 
 #include <cmath>
 
 #include <Eigen/Geometry>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/muscle_mesh.hpp"
+#include "common/errors.hpp"
+#include "model/muscle_mesh.hpp"
 
 namespace elbow::model {
 namespace {

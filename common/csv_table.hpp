@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace elbow::eq {
+namespace elbow {
 
 class CsvTable {
  public:
@@ -25,4 +25,4 @@ class CsvTable {
   std::vector<int> line_;  // 1-based source line of each row, for messages
 };
 
-}  // namespace elbow::eq
+}  // namespace elbow

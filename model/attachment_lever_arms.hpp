@@ -3,13 +3,13 @@
 // L(θ) = |P(θ) − O| between the centroids of the origin area O and of the insertion area
 // P(θ) = R_x(θ − θ₀) P₀, and l = −dL/dθ (θ in radians), positive for a flexor. A muscle with a
 // [<muscle>.line_of_action] replaces the straight line by its wrapping path between the same
-// centroids (tabulate/line_of_action.hpp; docs/model.md §2, docs/calibration.md "Lever arms").
+// centroids (model/line_of_action.hpp; docs/model.md §2, docs/calibration.md "Lever arms").
 #include <string>
 #include <vector>
 
 #include "equilibrium/table_file.hpp"
-#include "tabulate/line_of_action.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/line_of_action.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

@@ -11,8 +11,8 @@
 
 #include "fe_core/bone.hpp"
 #include "fe_core/static_solver.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_mesh.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_mesh.hpp"
 
 namespace elbow::model {
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "equilibrium/table_file.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

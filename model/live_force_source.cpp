@@ -1,12 +1,11 @@
-#include "tabulate/live_force_source.hpp"
+#include "model/live_force_source.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "fe_core/errors.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
-#include "tabulate/column_solver.hpp"
+#include "common/errors.hpp"
+#include "model/attachment_lever_arms.hpp"
 
 namespace elbow::model {
 namespace {

@@ -1,4 +1,4 @@
-#include "tabulate/lever_arm_fit.hpp"
+#include "model/lever_arm_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "equilibrium/lever_arms.hpp"
-#include "equilibrium/nlopt_minimizer.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
+#include "common/nlopt_minimizer.hpp"
+#include "common/errors.hpp"
+#include "model/attachment_lever_arms.hpp"
 
 namespace elbow::model {
 namespace {
@@ -102,17 +102,17 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
   // clearance costs far more than any mm of lever-arm error could gain, so the optimum keeps it.
   // The target is 2 µm above the limit so the 0.1 µm rounding of the written values keeps it too.
   const double clearance_target = options.min_clearance_mm + 2e-3;
-  const eq::Objective objective = [&](const std::vector<double>& x) {
+  const Objective objective = [&](const std::vector<double>& x) {
     MusclePath trial = path;
     trial.line = param.line(x);
-    if (check_path(trial, theta0, kThetaMinDeg, kThetaMaxDeg)) return kUnusablePathPenalty;
+    if (check_path(trial, theta0, kThetaMin_deg, kThetaMax_deg)) return kUnusablePathPenalty;
     const double e = max_lever_arm_error_mm(trial, muscle, theta0, theta);
     if (!std::isfinite(e)) return kUnusablePathPenalty;
-    const double clearance = min_cylinder_clearance_mm(trial, theta0, kThetaMinDeg, kThetaMaxDeg);
+    const double clearance = min_cylinder_clearance_mm(trial, theta0, kThetaMin_deg, kThetaMax_deg);
     return e + 100.0 * std::max(0.0, clearance_target - clearance);
   };
-  eq::MinimizerOptions mo;
-  mo.algorithm = eq::MinimizerAlgorithm::sbplx;  // the max-norm has kinks; Sbplx copes, BOBYQA's models do not
+  MinimizerOptions mo;
+  mo.algorithm = MinimizerAlgorithm::sbplx;  // the max-norm has kinks; Sbplx copes, BOBYQA's models do not
   mo.max_evaluations = options.max_evaluations;
   mo.xtol_rel = 1e-7;
   mo.stopval = 0.0;
@@ -124,13 +124,13 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
     for (std::size_t k = 0; k < n; ++k) x0[k] = lo[k] + (hi[k] - lo[k]) * halton(s + 1, kPrimes[k]);
     mo.initial_step.assign(n, 0.0);
     for (std::size_t k = 0; k < n; ++k) mo.initial_step[k] = 0.1 * (hi[k] - lo[k]);
-    eq::MinimizerResult m = eq::minimize_bounded(objective, x0, lo, hi, mo);
+    MinimizerResult m = minimize_bounded(objective, x0, lo, hi, mo);
     r.n_evaluations += m.n_evaluations;
     // A restart from the end point with small steps gets Sbplx out of the kinks it stalled on.
     for (int k = 0; k < 2; ++k) {
       mo.initial_step.assign(n, 0.0);
       for (std::size_t j = 0; j < n; ++j) mo.initial_step[j] = 0.01 * (hi[j] - lo[j]);
-      const eq::MinimizerResult again = eq::minimize_bounded(objective, m.x, lo, hi, mo);
+      const MinimizerResult again = minimize_bounded(objective, m.x, lo, hi, mo);
       r.n_evaluations += again.n_evaluations;
       if (again.f < m.f) m = again;
     }
@@ -145,11 +145,11 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
   // from Sbplx's subspaces, then Sbplx again with small steps, until neither gains 1 µm.
   for (int round = 0; round < 20; ++round) {
     const double before = best;
-    for (const eq::MinimizerAlgorithm a : {eq::MinimizerAlgorithm::nelder_mead, eq::MinimizerAlgorithm::sbplx}) {
+    for (const MinimizerAlgorithm a : {MinimizerAlgorithm::nelder_mead, MinimizerAlgorithm::sbplx}) {
       mo.algorithm = a;
       mo.initial_step.assign(n, 0.0);
       for (std::size_t j = 0; j < n; ++j) mo.initial_step[j] = 0.02 * (hi[j] - lo[j]);
-      const eq::MinimizerResult m = eq::minimize_bounded(objective, best_x, lo, hi, mo);
+      const MinimizerResult m = minimize_bounded(objective, best_x, lo, hi, mo);
       r.n_evaluations += m.n_evaluations;
       if (m.f < best) {
         best = m.f;
@@ -162,9 +162,9 @@ LeverArmFitResult fit_line_of_action(const ModelConfig& config, const std::strin
   r.line = param.line(best_x);
   path.line = r.line;
   r.max_error_mm = max_lever_arm_error_mm(path, muscle, theta0, theta);
-  r.min_clearance_mm = min_cylinder_clearance_mm(path, theta0, kThetaMinDeg, kThetaMaxDeg, &r.clearance_theta_deg,
+  r.min_clearance_mm = min_cylinder_clearance_mm(path, theta0, kThetaMin_deg, kThetaMax_deg, &r.clearance_theta_deg,
                                                  &r.clearance_point);
-  r.feasible = !check_path(path, theta0, kThetaMinDeg, kThetaMaxDeg) && std::isfinite(r.max_error_mm) &&
+  r.feasible = !check_path(path, theta0, kThetaMin_deg, kThetaMax_deg) && std::isfinite(r.max_error_mm) &&
                r.max_error_mm < kUnusablePathPenalty && r.min_clearance_mm >= options.min_clearance_mm;
   return r;
 }

@@ -1,4 +1,4 @@
-#include "tabulate/muscle_mesh.hpp"
+#include "model/muscle_mesh.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {

@@ -1,4 +1,4 @@
-#include "tabulate/muscle_model.hpp"
+#include "model/muscle_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 #include "fe_core/contact.hpp"
 #include "fe_core/mixed_element.hpp"
 
@@ -42,8 +42,8 @@ std::string format_mm(double v) {
 }  // namespace
 
 void check_state_input(double theta_deg, double alpha) {
-  if (!std::isfinite(theta_deg) || theta_deg < kThetaMinDeg || theta_deg > kThetaMaxDeg)
-    throw InputError("theta must be in [10, 150] degrees, got " + std::to_string(theta_deg));
+  if (!std::isfinite(theta_deg) || theta_deg < kThetaMin_deg || theta_deg > kThetaMax_deg)
+    throw InputError("theta must be in " + theta_range_text() + " degrees, got " + std::to_string(theta_deg));
   if (!std::isfinite(alpha) || alpha < 0.0 || alpha > 1.0)
     throw InputError("alpha must be in [0, 1], got " + std::to_string(alpha));
 }

@@ -1,4 +1,4 @@
-#include "tabulate/line_of_action.hpp"
+#include "model/line_of_action.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "equilibrium/nlopt_minimizer.hpp"
+#include "common/nlopt_minimizer.hpp"
 
 #include <algorithm>
 #include <exception>
@@ -6,7 +6,7 @@
 
 #include <nlopt.h>
 
-namespace elbow::eq {
+namespace elbow {
 namespace {
 
 struct Context {
@@ -72,4 +72,4 @@ MinimizerResult minimize_bounded(const Objective& f, std::vector<double> x0, con
   return r;
 }
 
-}  // namespace elbow::eq
+}  // namespace elbow

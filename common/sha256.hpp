@@ -4,9 +4,9 @@
 #include <string>
 #include <string_view>
 
-namespace elbow::eq {
+namespace elbow {
 
 std::string sha256_hex(std::string_view bytes);
 std::string sha256_file_hex(const std::string& path);  // throws InputError if unreadable
 
-}  // namespace elbow::eq
+}  // namespace elbow

@@ -1,4 +1,4 @@
-#include "tabulate/calibration.hpp"
+#include "model/calibration.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,9 +10,9 @@
 #include <stdexcept>
 
 #include "equilibrium/bicubic.hpp"
-#include "equilibrium/nlopt_minimizer.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "common/nlopt_minimizer.hpp"
+#include "common/errors.hpp"
+#include "model/muscle_model.hpp"
 
 namespace elbow::model {
 namespace {
@@ -58,8 +58,8 @@ std::pair<MuscleKnobs, MuscleKnobs> knob_bounds(const std::string& muscle) {
   // θ_s within 15° of the shortest length (docs/model.md §4): full flexion for the biceps, full
   // extension for the triceps.
   const bool biceps = muscle == "biceps";
-  const double theta_lo = biceps ? kThetaMaxDeg - 15.0 : kThetaMinDeg;
-  const double theta_hi = biceps ? kThetaMaxDeg : kThetaMinDeg + 15.0;
+  const double theta_lo = biceps ? kThetaMax_deg - 15.0 : kThetaMin_deg;
+  const double theta_hi = biceps ? kThetaMax_deg : kThetaMin_deg + 15.0;
   return {{theta_lo, 0.8, 0.0, 0.4, 0.2, 0.25}, {theta_hi, 1.0, 0.8, 3.0, 2.5, 2.0}};
 }
 
@@ -291,7 +291,7 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
     return std::vector<double>{k.stress_free_angle_deg, k.fibre_slack, k.connective_share,
                                k.section_scale, k.tendon_scale, k.tendon_section_scale};
   };
-  const eq::Objective objective = [&](const std::vector<double>& x) {
+  const Objective objective = [&](const std::vector<double>& x) {
     ModelConfig trial = config;
     const MuscleKnobs k = to_knobs(x);
     (muscle == "biceps" ? trial.biceps : trial.triceps) = apply_knobs(base, k);
@@ -326,22 +326,22 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
   int evaluations = 0;
   std::string status;
   if (options.global_evaluations > 0) {
-    eq::MinimizerOptions go;
-    go.algorithm = eq::MinimizerAlgorithm::crs2;
+    MinimizerOptions go;
+    go.algorithm = MinimizerAlgorithm::crs2;
     go.max_evaluations = options.global_evaluations;
     go.population = unsigned(std::max(7, options.global_evaluations / 2));
     go.seed = 20170101;
-    const eq::MinimizerResult g = eq::minimize_bounded(objective, x0, lo, hi, go);
+    const MinimizerResult g = minimize_bounded(objective, x0, lo, hi, go);
     evaluations += g.n_evaluations;
     status = "CRS2 " + g.status + ", ";
   }
   if (std::isfinite(best)) x0 = to_vector(r.best);  // BOBYQA from the best point seen so far
-  eq::MinimizerOptions mo;
-  mo.algorithm = eq::MinimizerAlgorithm::bobyqa;
+  MinimizerOptions mo;
+  mo.algorithm = MinimizerAlgorithm::bobyqa;
   mo.max_evaluations = options.max_evaluations;
   mo.xtol_rel = 1e-3;
   mo.initial_step = {3.0, 0.03, 0.08, 0.15, 0.2, 0.2};
-  const eq::MinimizerResult m = eq::minimize_bounded(objective, x0, lo, hi, mo);
+  const MinimizerResult m = minimize_bounded(objective, x0, lo, hi, mo);
   r.objective = best;
   r.n_evaluations = evaluations + m.n_evaluations;
   r.status = status + "BOBYQA " + m.status;

@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

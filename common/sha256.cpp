@@ -1,4 +1,4 @@
-#include "equilibrium/sha256.hpp"
+#include "common/sha256.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -6,9 +6,9 @@
 
 #include <openssl/evp.h>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
-namespace elbow::eq {
+namespace elbow {
 
 // OpenSSL's EVP digest (libcrypto, a Debian package) rather than a hand-written SHA-256.
 std::string sha256_hex(std::string_view bytes) {
@@ -36,4 +36,4 @@ std::string sha256_file_hex(const std::string& path) {
   return sha256_hex(ss.str());
 }
 
-}  // namespace elbow::eq
+}  // namespace elbow

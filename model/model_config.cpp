@@ -1,4 +1,4 @@
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,11 +11,9 @@
 #include <toml++/toml.h>
 
 #include "common/data_files.hpp"
-#include "equilibrium/sha256.hpp"
+#include "common/sha256.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
-#include "tabulate/attachment_lever_arms.hpp"
-#include "tabulate/line_of_action.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {
@@ -198,7 +196,7 @@ MuscleGeometry read_geometry(Section& s) {
   g.origin_mm = s.point("origin_mm");
   g.insertion_mm = s.point("insertion_mm");
   g.belly_control_mm = s.point("belly_control_mm");
-  g.stress_free_angle_deg = s.number("stress_free_angle_deg", kThetaMinDeg, kThetaMaxDeg);
+  g.stress_free_angle_deg = s.number("stress_free_angle_deg", kThetaMin_deg, kThetaMax_deg);
   g.belly_half_axes_mm = s.numbers<2>("belly_half_axes_mm", 0.5, 100.0);
   g.tendon_half_axes_mm = s.numbers<2>("tendon_half_axes_mm", 0.5, 100.0);
   g.origin_tendon_fraction = s.number("origin_tendon_fraction", 0.0, 0.5);
@@ -244,7 +242,7 @@ LineOfAction read_line_of_action(Section& s) {
 }
 
 MuscleConfig read_muscle(const toml::table& root, const std::string& name, const std::string& source,
-                         std::string& canonical, double reference_angle_deg) {
+                         std::string& canonical) {
   const toml::node* n = root.get(name);
   if (!n || !n->as_table()) throw InputError(source + ": missing table [" + name + "]");
   const toml::table& t = *n->as_table();
@@ -257,12 +255,6 @@ MuscleConfig read_muscle(const toml::table& root, const std::string& name, const
   if (s.has("line_of_action")) {  // optional: without it the lever arm is the straight centroid line
     Section ls(s.sub("line_of_action"), name + ".line_of_action", source, canonical);
     m.line_of_action = read_line_of_action(ls);
-    // The path must be usable at every θ the product accepts, not only where a table happens
-    // to be evaluated: exact over the range (tabulate/line_of_action.hpp, check_path).
-    if (const auto bad = check_path(muscle_path(m), reference_angle_deg, kThetaMinDeg, kThetaMaxDeg)) {
-      if (bad->key.empty()) throw InputError(source + ": [" + name + ".line_of_action] " + bad->reason);
-      ls.fail(bad->key, bad->reason);
-    }
   }
   s.finish();
   return m;
@@ -303,7 +295,7 @@ std::string cells_along_zones_error(const MuscleGeometry& g) {
   return "";
 }
 
-LoadedModel parse_model_config(const std::string& text, const std::string& source) {
+LoadedModel parse_model_text(const std::string& text, const std::string& source) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -328,7 +320,7 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
   };
   {
     Section s(table("model"), "model", source, canon);
-    c.reference_angle_deg = s.number("reference_angle_deg", kThetaMinDeg, kThetaMaxDeg);
+    c.reference_angle_deg = s.number("reference_angle_deg", kThetaMin_deg, kThetaMax_deg);
     c.forearm_length_mm = s.number("forearm_length_mm", 50.0, 1000.0);
     c.lever_arm_source = s.choice("lever_arm_source", {"model-geometry", "paper-polynomial"}) == "model-geometry"
                              ? LeverArmSource::model_geometry
@@ -377,9 +369,9 @@ LoadedModel parse_model_config(const std::string& text, const std::string& sourc
     c.solver.max_alpha_step = s.number("max_alpha_step", 0.01, 1.0);
     s.finish();
   }
-  c.biceps = read_muscle(root, "biceps", source, canon, c.reference_angle_deg);
-  c.triceps = read_muscle(root, "triceps", source, canon, c.reference_angle_deg);
-  out.sha256 = eq::sha256_hex(canon);
+  c.biceps = read_muscle(root, "biceps", source, canon);
+  c.triceps = read_muscle(root, "triceps", source, canon);
+  out.sha256 = sha256_hex(canon);
   return out;
 }
 
@@ -397,7 +389,6 @@ std::string read_model_file(const std::string& path) {
   return ss.str();
 }
 
-LoadedModel load_model_config(const std::string& path) { return parse_model_config(read_model_file(path), path); }
 
 std::string default_model_path() { return shipped_file(kDefaultModelFile); }
 

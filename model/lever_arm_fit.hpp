@@ -1,5 +1,5 @@
 #pragma once
-// Calibration of a muscle's line of action (tabulate/line_of_action.hpp) to the paper's lever-arm
+// Calibration of a muscle's line of action (model/line_of_action.hpp) to the paper's lever-arm
 // polynomials (docs/model.md §2, eqs. 25–26): NLopt (Sbplx, several deterministic starts) minimises
 // the largest |l_model − l_paper| over θ = 10…150° in anatomically bounded boxes, with every
 // forearm point of the path kept min_clearance_mm off the wrap cylinder over 10…150° (an exact
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "tabulate/line_of_action.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/line_of_action.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "fe_core/mesh.hpp"
-#include "tabulate/model_config.hpp"
+#include "model/model_config.hpp"
 
 namespace elbow::model {
 

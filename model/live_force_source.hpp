@@ -31,8 +31,8 @@
 #include "equilibrium/bicubic.hpp"
 #include "equilibrium/force_source.hpp"
 #include "equilibrium/lever_arms.hpp"
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_model.hpp"
 
 namespace elbow::model {
 

@@ -1,4 +1,4 @@
-#include "tabulate/vtu_output.hpp"
+#include "model/vtu_output.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "equilibrium/output_file.hpp"
 #include "fe_core/contact.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {
