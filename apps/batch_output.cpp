@@ -8,7 +8,7 @@
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/json_writer.hpp"
 #include "equilibrium/output_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {

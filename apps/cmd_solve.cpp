@@ -19,11 +19,11 @@
 #include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
 #include "equilibrium/answer_json.hpp"
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 #include "equilibrium/engine.hpp"
 #include "equilibrium/paper_import.hpp"
 #include "equilibrium/table_file.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::app {
 namespace {
@@ -379,7 +379,7 @@ void register_series(CLI::App* solve) {
 
 void register_equilibrium_commands(CLI::App& app) {
   register_import(app);
-  auto* solve = app.add_subcommand("solve", "equilibrium of the elbow moment balance (MODEL.md §7)");
+  auto* solve = app.add_subcommand("solve", "equilibrium of the elbow moment balance (docs/model.md §7)");
   solve->require_subcommand(1);
   register_forward(solve);
   register_inverse(solve);

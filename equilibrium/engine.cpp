@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "equilibrium/root_solvers.hpp"
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::eq {
 namespace {
@@ -32,7 +32,7 @@ void require_activation(double v, const char* name) {
 void require_angle(double v, const char* name) {
   require_finite(v, name);
   if (v < kThetaMin_deg || v > kThetaMax_deg)
-    throw InputError(std::string(name) + " = " + fmt(v) + " deg is outside [10, 150]");
+    throw InputError(std::string(name) + " = " + fmt(v) + " deg is outside " + theta_range_text());
 }
 
 void require_tolerance(const SolveOptions& o) {
@@ -231,16 +231,16 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
     const auto& B = m.forces.biceps;
     const auto& T = m.forces.triceps;
     const auto& l = m.forces.levers;
-    m.biceps_moment_Nmm = B.value * l.biceps_mm;    // MODEL.md §1 (paper eq. 28)
-    m.triceps_moment_Nmm = T.value * l.triceps_mm;  // MODEL.md §1
+    m.biceps_moment_Nmm = B.value * l.biceps_mm;    // docs/model.md §1 (paper eq. 28)
+    m.triceps_moment_Nmm = T.value * l.triceps_mm;  // docs/model.md §1
     m.dM_dtheta_per_deg = B.d_dtheta_per_deg * l.biceps_mm + B.value * l.d_biceps_mm_per_deg +
                           T.d_dtheta_per_deg * l.triceps_mm + T.value * l.d_triceps_mm_per_deg;
-    m.dM_dalpha_b = B.d_dalpha * l.biceps_mm;   // d/dα_B of MODEL.md §1
-    m.dM_dalpha_t = T.d_dalpha * l.triceps_mm;  // d/dα_T of MODEL.md §1
+    m.dM_dalpha_b = B.d_dalpha * l.biceps_mm;   // d/dα_B of docs/model.md §1
+    m.dM_dalpha_t = T.d_dalpha * l.triceps_mm;  // d/dα_T of docs/model.md §1
     m.error_estimate_Nmm = std::abs(B.error_estimate * l.biceps_mm) + std::abs(T.error_estimate * l.triceps_mm);
   }
   const auto& l = m.forces.levers;
-  m.moment_Nmm = m.biceps_moment_Nmm + m.triceps_moment_Nmm + force_N * l.force_mm;  // MODEL.md §1, either balance
+  m.moment_Nmm = m.biceps_moment_Nmm + m.triceps_moment_Nmm + force_N * l.force_mm;  // docs/model.md §1, either balance
   m.dM_dtheta_per_deg += force_N * l.d_force_mm_per_deg;
   return m;
 }

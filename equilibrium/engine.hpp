@@ -1,8 +1,8 @@
 #pragma once
-// The equilibrium engine (MODEL.md §7): solve the moment balance of MODEL.md §1 for one of
+// The equilibrium engine (docs/model.md §7): solve the moment balance of docs/model.md §1 for one of
 // θ, α_B, α_T, F given the other three. Used by the CLI, and later by the service and the
 // Python module. Forces come from a ForceSource: a table, or a table with live-FE fallback
-// (tabulate/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
+// (model/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
 // equilibrium on live FE with the table's answer as predictor.
 #include <functional>
 #include <memory>
@@ -10,17 +10,18 @@
 #include <string>
 #include <vector>
 
+#include "common/domain.hpp"
 #include "equilibrium/force_source.hpp"
 
 namespace elbow::eq {
 
 enum class Method { secant, newton, brent, interp };
 // Which moment balance is solved (docs/equilibrium.md, "Continuum moment"):
-// lever_arm: M = B·l_B + T·l_T + F·l_F, lever arms from tendon excursion (MODEL.md §1, paper eq. 28);
+// lever_arm: M = B·l_B + T·l_T + F·l_F, lever arms from tendon excursion (docs/model.md §1, paper eq. 28);
 // continuum: M = M_B + M_T + F·l_F, each muscle's hinge moment of its insertion reactions
-// (the table's hinge_moment_Nmm, MODEL.md §5), which follows the force's direction and contact.
+// (the table's hinge_moment_Nmm, docs/model.md §5), which follows the force's direction and contact.
 enum class MomentMode { lever_arm, continuum };
-enum class Scenario { forward, inverse, state, series };  // MODEL.md §7
+enum class Scenario { forward, inverse, state, series };  // docs/model.md §7
 std::string scenario_name(Scenario scenario);
 Method parse_method(const std::string& name);  // throws InputError naming the value
 std::string method_name(Method method);
@@ -29,8 +30,6 @@ std::string moment_mode_name(MomentMode mode);
 Muscle parse_muscle(const std::string& name);
 std::string muscle_name(Muscle muscle);
 
-inline constexpr double kThetaMin_deg = 10.0;   // MODEL.md §1 physiological range
-inline constexpr double kThetaMax_deg = 150.0;  // MODEL.md §1
 inline constexpr double kSecantTheta0_deg = 60.0;  // paper §2.6.1: θ⁽⁰⁾ = 60°
 inline constexpr double kSecantAlphaOffset = 0.01; // paper eq. 33: α⁽⁰⁾ = |α⁽¹⁾ − 0.01|
 inline constexpr const char* kSourceLive = "live";  // Answer::source when live FE gave a force
@@ -86,7 +85,7 @@ struct RootInfo {
   bool trusted = false;  // every evaluation of this root's own bracketed solve was trusted
 };
 
-// The table's answer that predicted a live one (PredictorCorrector, issue 5 "--live").
+// The table's answer that predicted a live one (PredictorCorrector, `--live`).
 struct Prediction {
   double value = 0.0;  // θ (deg) or α of the table's equilibrium
   double slope = 0.0;  // its dM/dx, the live secant's first slope
@@ -103,7 +102,7 @@ struct Answer {
   std::optional<double> t;       // series only
   MomentMode moment = MomentMode::lever_arm;
   double theta_deg = 0.0, alpha_b = 0.0, alpha_t = 0.0, force_N = 0.0;
-  double moment_Nmm = 0.0;  // by MODEL.md §1's sign (the paper prints the opposite sign)
+  double moment_Nmm = 0.0;  // by docs/model.md §1's sign (the paper prints the opposite sign)
   double slope = 0.0;       // dM/d(solved quantity) at the answer
   double biceps_force_N = 0.0, triceps_force_N = 0.0;
   // Each muscle's share of M at the answer: B·l_B and T·l_T (lever_arm) or the hinge moments
@@ -132,7 +131,7 @@ struct Answer {
 SolveOptions series_step_options(SolveOptions options, double previous_theta_deg);
 // Throws InputError naming the step's t for a non-finite t or F or an activation outside [0, 1].
 void validate_series(const std::vector<SeriesStep>& steps);
-// The series loop of MODEL.md §7 shared by Engine and the live predictor–corrector: validates
+// The series loop of docs/model.md §7 shared by Engine and the live predictor–corrector: validates
 // every step first, solves each with `forward` from the previous step's θ, and stops at the
 // first failed step. A step whose solve throws NotConverged comes back failed, labelled with
 // failed_method and failed_source.
@@ -155,7 +154,7 @@ class Engine {
   // which is returned with converged = false (an untrusted step included: its message says so).
   std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
 
-  // M and its derivatives at one state (MODEL.md §1, or the continuum balance), for tests and
+  // M and its derivatives at one state (docs/model.md §1, or the continuum balance), for tests and
   // tools. Throws InputError for continuum on a source without hinge moments.
   struct MomentState {
     double moment_Nmm, dM_dtheta_per_deg, dM_dalpha_b, dM_dalpha_t, error_estimate_Nmm;

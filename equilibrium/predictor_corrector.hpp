@@ -1,6 +1,6 @@
 #pragma once
 // A whole equilibrium on live FE — the paper's method, every secant step a full FE solve
-// (MODEL.md §7) — with the table as predictor (issue 5, "--live"). The predictor engine (a
+// (docs/model.md §7) — with the table as predictor (`--live`). The predictor engine (a
 // table) solves the query first; its answer θ* (or α*) is the live secant's first iterate and
 // its dM/dx there the first step's slope (solve_secant_from_slope), so a live equilibrium
 // needs 2–3 live evaluations where the paper's secant from θ⁽⁰⁾ = 60° needed 4–7. Without a

@@ -46,7 +46,7 @@ struct RootResult {
 // x1 the first iterate; iterates are clamped to [lo, hi].
 RootResult solve_secant_paper(const ProbeFn& f, double x0, double x1, const RootOptions& opt);
 
-// Secant started at a predicted root x1 with a known slope there (issue 5 "--live": the
+// Secant started at a predicted root x1 with a known slope there (`--live`: the
 // table's answer and its dM/dx start the live-FE solve, so no auxiliary point is spent). The
 // first step is x1 − M(x1)/slope1; later steps use the quotient of the last two iterates. A
 // quotient that is not finite, is zero, or has the other sign than slope1 (two nearly equal

@@ -1,6 +1,6 @@
 #pragma once
 // Quasi-static solution of one hyperelastic body: Newton–Raphson with the consistent
-// tangent, a backtracking line search, and load stepping with cutback (MODEL.md §5).
+// tangent, a backtracking line search, and load stepping with cutback (docs/model.md §5).
 //
 // The body is driven by a load path: for s ∈ [s_begin, s_end] a LoadFunction gives the
 // prescribed positions of every Dirichlet node set and the material law (so θ and α can
@@ -60,7 +60,7 @@ struct NewtonOptions {
   // ‖R‖ leaves 1e-4 ‖R‖ + O(‖R‖²) behind, so only once ‖R‖ is already tiny does Newton turn
   // linear (rate 1e-4) instead of quadratic. Warm grid points need the same Newton iterations
   // as with 1e-10 and 22–32 % less CPU; a cold solve from the reference needs more iterations
-  // (triceps 150°, α 1: 91 → 119) and still less time (docs/tabulate.md, session 4). The
+  // (triceps 150°, α 1: 91 → 119) and still less time (CHANGELOG.md, the tabulator's history). The
   // criteria above are checked on the true residual, so the answer's accuracy does not
   // depend on this.
   double krylov_rel_tol = 1e-4;
@@ -111,7 +111,7 @@ class StaticSolver {
   // depend on what was solved before, so the caller must keep that history deterministic.
   void set_state(const Eigen::VectorXd& U, bool keep_factors = false);
   // Summed internal nodal forces over a node set at the current state: the reaction the
-  // supports exert on the body (MODEL.md §5: muscle force = its norm over the insertion).
+  // supports exert on the body (docs/model.md §5: muscle force = its norm over the insertion).
   Vec3 reaction_N(const std::vector<int>& nodes) const;
   Vec3 node_position(int n) const;
   // Residual at the current state (all DoFs); refreshed by every solve.
@@ -123,7 +123,7 @@ class StaticSolver {
   const NewtonOptions& options() const { return options_; }
   NewtonOptions& options() { return options_; }
 
-  // Frictionless penalty contact of the set's faces with its bone (MODEL.md §5), switched
+  // Frictionless penalty contact of the set's faces with its bone (docs/model.md §5), switched
   // on. The bone must outlive the solver. Throws elbow::InputError if the set is invalid.
   void set_contact(ContactSet contact);
   // Off: the body ignores the bone (the no-contact comparison of the paper's Fig. 10).

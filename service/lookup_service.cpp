@@ -42,7 +42,7 @@ void tag_table(HttpResponse& r, const LoadedTable& t) {
   r.headers.emplace_back("Elbow-Model-Sha256", t.setup->table.model_sha256);
 }
 
-// The optional datasets of MODEL.md §9 (and the no-contact companion), by their names in the
+// The optional datasets of docs/model.md §9 (and the no-contact companion), by their names in the
 // file; one list drives /v1/tables' "optional_fields" and /v1/surface's "field".
 struct OptionalField {
   const char* name;
@@ -242,7 +242,7 @@ HttpResponse LookupService::forces(const HttpRequest& r) const {
                {"error_estimate", {{"biceps_force_N", number_or_null(s.biceps.error_estimate)},
                                    {"triceps_force_N", number_or_null(s.triceps.error_estimate)}}},
                {"source", t->engine->source().name()}};
-  if (v.force_N) {  // the moment balance of MODEL.md §1 at this state, for plotting M(θ)
+  if (v.force_N) {  // the moment balance of docs/model.md §1 at this state, for plotting M(θ)
     body["force_N"] = F;
     body["moment_Nmm"] = number_or_null(m.moment_Nmm);
     body["dM_dtheta_Nmm_per_deg"] = number_or_null(m.dM_dtheta_per_deg);

@@ -25,7 +25,7 @@ struct Field {
   void (*apply)(QueryValues& v, const json& j);
 };
 
-// Each key once: its type, scopes, range (MODEL.md §1: θ ∈ [10°, 150°], α ∈ [0, 1]) and target.
+// Each key once: its type, scopes, range (docs/model.md §1: θ ∈ [10°, 150°], α ∈ [0, 1]) and target.
 const Field kFields[] = {
     {"alpha_b", Kind::number, kForward | kInverse | kState | kStep | kForces, kForward | kState | kStep | kForces, 0, 1,
      [](QueryValues& v, const json& j) { v.alpha_b = j.get<double>(); }},
@@ -33,8 +33,8 @@ const Field kFields[] = {
      [](QueryValues& v, const json& j) { v.alpha_t = j.get<double>(); }},
     {"force_N", Kind::number, kForward | kInverse | kStep | kForces, kForward | kInverse | kStep, -kInf, kInf,
      [](QueryValues& v, const json& j) { v.force_N = j.get<double>(); }},
-    {"theta_deg", Kind::number, kInverse | kState | kForces, kInverse | kState | kForces, eq::kThetaMin_deg,
-     eq::kThetaMax_deg, [](QueryValues& v, const json& j) { v.theta_deg = j.get<double>(); }},
+    {"theta_deg", Kind::number, kInverse | kState | kForces, kInverse | kState | kForces, kThetaMin_deg,
+     kThetaMax_deg, [](QueryValues& v, const json& j) { v.theta_deg = j.get<double>(); }},
     {"muscle", Kind::string, kInverse | kSurface, kInverse | kSurface, 0, 0,
      [](QueryValues& v, const json& j) { v.muscle = j.get<std::string>(); }},
     {"t", Kind::number, kStep, kStep, -kInf, kInf, [](QueryValues& v, const json& j) { v.t = j.get<double>(); }},
@@ -45,9 +45,9 @@ const Field kFields[] = {
     {"method", Kind::string, kSolve, 0, 0, 0,
      [](QueryValues& v, const json& j) { v.options.method = eq::parse_method(j.get<std::string>()); }},
     {"tol", Kind::number, kSolve, 0, 0, kInf, [](QueryValues& v, const json& j) { v.options.tol_Nmm = j.get<double>(); }},
-    {"theta0", Kind::number, kStart, 0, eq::kThetaMin_deg, eq::kThetaMax_deg,
+    {"theta0", Kind::number, kStart, 0, kThetaMin_deg, kThetaMax_deg,
      [](QueryValues& v, const json& j) { v.options.theta0_deg = j.get<double>(); }},
-    {"theta1", Kind::number, kStart, 0, eq::kThetaMin_deg, eq::kThetaMax_deg,
+    {"theta1", Kind::number, kStart, 0, kThetaMin_deg, kThetaMax_deg,
      [](QueryValues& v, const json& j) { v.options.theta1_deg = j.get<double>(); }},
     {"alpha1", Kind::number, kStart, 0, 0, 1, [](QueryValues& v, const json& j) { v.options.alpha1 = j.get<double>(); }},
     {"moment", Kind::string, kSolve, 0, 0, 0,

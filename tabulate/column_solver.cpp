@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
 namespace elbow::model {
 namespace {
@@ -356,7 +356,7 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   // A node still not reached is retried from the nearest converged node below it in its column
   // (an ascent in α). Descents and steps from outward can miss a node their neighbours reach:
   // the zone-aligned triceps at 150° converges at α = 1 and 0.8 by the descent from α = 1, but
-  // not at 0.9 (docs/tabulate.md, session 11), and at the end of the grid there is no outward.
+  // not at 0.9 (a model calibrated earlier; CHANGELOG.md), and at the end of the grid there is no outward.
   // Rows ascend in order, so a node reached this way is the start of the next.
   for (Held& h : held) {
     if (!h.emit) continue;
@@ -379,8 +379,8 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
       }
   }
   // Last resort for a node that no neighbour reached: the cold continuation from the reference
-  // state, θ and α together, as `elbow muscle-force` solves it. Session 9's biceps without
-  // contact had 22 such nodes in the full table (all converge cold); a node that fails this
+  // state, θ and α together, as `elbow muscle-force` solves it. An earlier calibration's biceps
+  // without contact had 22 such nodes in the full table (all converge cold); a node that fails this
   // too is emitted as not converged.
   for (Held& h : held) {
     if (!h.emit) continue;

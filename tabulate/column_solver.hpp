@@ -1,5 +1,5 @@
 #pragma once
-// The tabulator's unit of work (MODEL.md §5 continuation): a segment, i.e. a run of one
+// The tabulator's unit of work (docs/model.md §5 continuation): a segment, i.e. a run of one
 // muscle's θ nodes walked away from θ₀. The segment's states at the job's highest α form a
 // chain: the first is reached from the converged reference state (θ₀, α = 0, full
 // pre-stretch), every next one from the previous one; each node's α column descends from its
@@ -25,12 +25,12 @@
 
 #include <Eigen/Core>
 
-#include "tabulate/model_config.hpp"
-#include "tabulate/muscle_model.hpp"
+#include "common/domain.hpp"
+#include "model/model_config.hpp"
+#include "model/muscle_model.hpp"
 
 namespace elbow::model {
 
-inline constexpr std::array<const char*, 2> kMuscleNames{"biceps", "triceps"};
 int muscle_index(const std::string& name);  // throws InputError for other names
 
 // One (θ, α) node. Force-like values are NaN where the solve failed (converged = 0), so a

@@ -68,7 +68,7 @@ function showAnswer(status, body) {
   $('wall').textContent = (a.wall_s * 1e6).toFixed(1) + ' µs';
 }
 
-// M(θ) of MODEL.md §1 is linear in F: M(θ; F) = (F − F_eq(θ)) · l_F(θ), with F_eq the
+// M(θ) of docs/model.md §1 is linear in F: M(θ; F) = (F − F_eq(θ)) · l_F(θ), with F_eq the
 // force-from-state answer at θ; one batch of state queries gives the whole curve.
 async function refreshCurve(s) {
   const queries = CURVE_THETA.map((t) => ({theta_deg: t, alpha_b: s.alpha_b, alpha_t: s.alpha_t,

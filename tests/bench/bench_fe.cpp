@@ -24,7 +24,7 @@ Mesh muscle_body() {
   };
   spec.n_cells = {3, 3, 16};
   Mesh mesh = swept_mesh(spec);
-  // Tendon at both ends, a transition zone, muscle belly (MODEL.md §6).
+  // Tendon at both ends, a transition zone, muscle belly (docs/model.md §6).
   for (int e3 = 0; e3 < 16; ++e3) {
     const double g = e3 < 2 || e3 > 13 ? 0.0 : (e3 < 4 || e3 > 11 ? 0.5 : 1.0);
     for (int e2 = 0; e2 < 3; ++e2)

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-namespace elbow::eq {
+namespace elbow {
 
 class CsvTable {
  public:
@@ -33,4 +33,4 @@ class CsvTable {
   std::vector<int> line_;     // 1-based source line of each row, for messages
 };
 
-}  // namespace elbow::eq
+}  // namespace elbow

@@ -1,4 +1,4 @@
-#include "equilibrium/csv_table.hpp"
+#include "common/csv_table.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <memory>
 
-#include "fe_core/errors.hpp"
+#include "common/errors.hpp"
 
-namespace elbow::eq {
+namespace elbow {
 namespace {
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
@@ -113,4 +113,4 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
   return v;
 }
 
-}  // namespace elbow::eq
+}  // namespace elbow
