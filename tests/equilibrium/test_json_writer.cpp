@@ -21,7 +21,6 @@ namespace {
 using nlohmann::json;
 using testing::paper_engine;
 
-double read_back(const std::string& text) { return json::parse(text).get<double>(); }
 
 void expect_round_trip(double x) {
   std::string s;
