@@ -21,7 +21,6 @@ namespace {
 using nlohmann::json;
 using testing::paper_engine;
 
-
 void expect_round_trip(double x) {
   std::string s;
   append_json_number(s, x);
