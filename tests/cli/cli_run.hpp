@@ -38,6 +38,19 @@ inline CliRun run_elbow(const std::string& args) {
   return r;
 }
 
+// A test's input file: text written to path, which is returned.
+inline std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The paper's force tables (tests/data) imported as a table at path, which is returned.
+inline std::string import_paper_table(const std::string& path) {
+  const CliRun r = run_elbow("import-table --csv " + std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv --out " + path);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return path;
+}
+
 inline int count_lines(const std::string& s) {
   int n = 0;
   for (char c : s) n += (c == '\n');

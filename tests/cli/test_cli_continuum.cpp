@@ -67,14 +67,10 @@ const std::string& paper_with_hinge_moments() {
 }
 
 const std::string& paper_table() {
-  static const std::string p = [] {
-    const std::string out = scratch("paper.h5");
-    const CliRun r = run_elbow("import-table --csv " + std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv --out " + out);
-    EXPECT_EQ(r.code, 0) << r.err;
-    return out;
-  }();
+  static const std::string p = elbow::cli_test::import_paper_table(scratch("paper.h5"));
   return p;
 }
+
 const std::string& coarse_model() {
   static const std::string p = [] {
     const std::string out = scratch("coarse.toml");

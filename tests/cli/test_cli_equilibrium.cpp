@@ -35,18 +35,11 @@ CmdResult run(const std::string& args) {
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = scratch(name);
-  std::ofstream(path) << text;
-  return path;
+  return elbow::cli_test::write_text(scratch(name), text);
 }
 
 const std::string& table() {
-  static const std::string path = [] {
-    const std::string p = scratch("paper.h5");
-    const CmdResult r = run("import-table --csv " + std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv --out " + p);
-    EXPECT_EQ(r.code, 0) << r.out;
-    return p;
-  }();
+  static const std::string path = elbow::cli_test::import_paper_table(scratch("paper.h5"));
   return path;
 }
 

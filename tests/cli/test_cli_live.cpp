@@ -29,19 +29,12 @@ std::string scratch(const std::string& name) {
 }
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = scratch(name);
-  std::ofstream(path) << text;
-  return path;
+  return elbow::cli_test::write_text(scratch(name), text);
 }
 
 // The paper's tables: model_sha256 is the CSV's, so for the FE model every force is live.
 const std::string& paper_table() {
-  static const std::string path = [] {
-    const std::string p = scratch("paper.h5");
-    const CliRun r = run_elbow("import-table --csv " + std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv --out " + p);
-    EXPECT_EQ(r.code, 0) << r.err;
-    return p;
-  }();
+  static const std::string path = elbow::cli_test::import_paper_table(scratch("paper.h5"));
   return path;
 }
 
