@@ -48,7 +48,7 @@ struct CommonFlags {
 
 void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
   cmd->add_option("--table", f.table, "force table (HDF5, schema v1); default: the shipped data/elbow_table.h5");
-  cmd->add_option("--method", f.method, "secant | newton | brent | interp (with --live: the table predictor's)")
+  cmd->add_option("--method", f.method, eq::method_choices() + " (with --live: the table predictor's)")
       ->capture_default_str();
   cmd->add_option("--moment", f.moment,
                   "lever-arm (the paper's, tendon-excursion lever arms) | continuum (the table's hinge moments)")

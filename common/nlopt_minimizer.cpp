@@ -33,6 +33,7 @@ nlopt_algorithm to_nlopt(MinimizerAlgorithm a) {
     case MinimizerAlgorithm::nelder_mead: return NLOPT_LN_NELDERMEAD;
     case MinimizerAlgorithm::sbplx: return NLOPT_LN_SBPLX;
     case MinimizerAlgorithm::crs2: return NLOPT_GN_CRS2_LM;
+    case MinimizerAlgorithm::praxis: return NLOPT_LN_PRAXIS;
   }
   return NLOPT_LN_BOBYQA;
 }

@@ -10,8 +10,9 @@
 namespace elbow {
 
 // crs2: NLopt's controlled random search with local mutation, a global stage over the whole
-// box (the calibration's, before BOBYQA: local fits alone ended in local minima).
-enum class MinimizerAlgorithm { bobyqa, nelder_mead, sbplx, crs2 };
+// box (the calibration's, before BOBYQA: local fits alone ended in local minima). praxis:
+// Brent's principal-axis method (NLopt keeps it inside the box by returning +inf outside).
+enum class MinimizerAlgorithm { bobyqa, nelder_mead, sbplx, crs2, praxis };
 
 struct MinimizerOptions {
   MinimizerAlgorithm algorithm = MinimizerAlgorithm::bobyqa;

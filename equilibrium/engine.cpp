@@ -75,14 +75,15 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
     case Method::newton:
       return solve_newton(f, x_start, ro);
     case Method::brent:
+    case Method::praxis:
     case Method::interp: {
       const SignChangeScan scan = scan_sign_changes(f, nodes, ro.lo, ro.hi);
       RootResult primary;
       if (scan.brackets.empty()) {
         primary.message = "M does not change sign on [" + fmt(ro.lo) + ", " + fmt(ro.hi) + "]: no equilibrium in range";
-      } else if (method == Method::brent) {
+      } else if (method == Method::brent || method == Method::praxis) {
         const Bracket* b = nearest_bracket(scan.brackets, x_start);
-        primary = solve_nlopt_bracket(f, b->lo, b->hi, ro);
+        primary = method == Method::brent ? solve_brent_dekker(f, b->lo, b->hi, ro) : solve_praxis_bracket(f, b->lo, b->hi, ro);
       } else {
         double best_d = std::numeric_limits<double>::infinity();
         std::string failed;  // a bracket without a root: the list of all equilibria would be incomplete
@@ -162,21 +163,21 @@ void record_solve(Answer& a, const SolveOptions& o, const RootResult& r, const E
 
 }  // namespace
 
+std::string method_choices(const char* separator) {
+  std::string out;
+  for (const auto& [method, name] : kMethods) out += (out.empty() ? "" : separator) + std::string(name);
+  return out;
+}
+
 Method parse_method(const std::string& name) {
-  if (name == "secant") return Method::secant;
-  if (name == "newton") return Method::newton;
-  if (name == "brent") return Method::brent;
-  if (name == "interp") return Method::interp;
-  throw InputError("method \"" + name + "\" is not one of secant, newton, brent, interp");
+  for (const auto& [method, method_text] : kMethods)
+    if (name == method_text) return method;
+  throw InputError("method \"" + name + "\" is not one of " + method_choices(", "));
 }
 
 std::string method_name(Method m) {
-  switch (m) {
-    case Method::secant: return "secant";
-    case Method::newton: return "newton";
-    case Method::brent: return "brent";
-    case Method::interp: return "interp";
-  }
+  for (const auto& [method, name] : kMethods)
+    if (method == m) return name;
   return "?";
 }
 

@@ -4,10 +4,12 @@
 // Python module. Forces come from a ForceSource: a table, or a table with live-FE fallback
 // (model/live_force_source.hpp); PredictorCorrector (predictor_corrector.hpp) runs a whole
 // equilibrium on live FE with the table's answer as predictor.
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/domain.hpp"
@@ -15,7 +17,18 @@
 
 namespace elbow::eq {
 
-enum class Method { secant, newton, brent, interp };
+// The equilibrium methods (docs/equilibrium.md, "Methods"): the paper's secant, Newton on the
+// interpolant's slope, Brent–Dekker on the sign-change bracket nearest the start, NLopt's
+// PRAXIS minimising M² on that bracket, and every root by interpolation.
+enum class Method { secant, newton, brent, praxis, interp };
+// Each method once, with its name on the command line, in requests and in answers.
+inline constexpr std::array<std::pair<Method, const char*>, 5> kMethods{{{Method::secant, "secant"},
+                                                                         {Method::newton, "newton"},
+                                                                         {Method::brent, "brent"},
+                                                                         {Method::praxis, "praxis"},
+                                                                         {Method::interp, "interp"}}};
+// "secant | newton | brent | praxis | interp", for help texts.
+std::string method_choices(const char* separator = " | ");
 // Which moment balance is solved (docs/equilibrium.md, "Continuum moment"):
 // lever_arm: M = B·l_B + T·l_T + F·l_F, lever arms from tendon excursion (docs/model.md §1, paper eq. 28);
 // continuum: M = M_B + M_T + F·l_F, each muscle's hinge moment of its insertion reactions

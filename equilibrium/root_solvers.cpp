@@ -151,18 +151,104 @@ SignChangeScan scan_sign_changes(const ProbeFn& f, const std::vector<double>& no
   return out;
 }
 
-RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt) {
+namespace {
+
+// The scan landed exactly on a root: one evaluation there is the answer.
+RootResult degenerate_bracket(const ProbeFn& f, double x, const RootOptions& opt) {
   RootResult r;
-  if (a == b) {  // the scan landed exactly on a root
-    const Probe p = probe(f, a, r);
-    r.x = a;
-    r.moment_Nmm = p.moment_Nmm;
-    r.slope = p.slope;
-    r.iterations = 1;
-    r.converged = std::abs(p.moment_Nmm) <= opt.tol_Nmm;
-    record(r, opt, a, p.moment_Nmm, p.slope);
+  const Probe p = probe(f, x, r);
+  accept_iterate(r, opt, 1, x, p, p.slope);
+  return r;
+}
+
+}  // namespace
+
+RootResult solve_brent_dekker(const ProbeFn& f, double a, double b, const RootOptions& opt) {
+  if (a == b) return degenerate_bracket(f, a, opt);
+  RootResult r;
+  int n = 0;
+  // The iterate taken is always b, the best point so far; c is the other end of the bracket.
+  const auto evaluate = [&](double x) {
+    const Probe p = probe(f, x, r);
+    accept_iterate(r, opt, ++n, x, p, p.slope);
+    return p.moment_Nmm;
+  };
+  double Ma = evaluate(a);
+  if (r.converged) return r;
+  double Mb = evaluate(b);
+  if (r.converged) return r;
+  if (!std::isfinite(Ma) || !std::isfinite(Mb) || std::signbit(Ma) == std::signbit(Mb)) {
+    r.message = "brent needs M of opposite signs at the bracket's ends";
     return r;
   }
+  double c = a, Mc = Ma, step = b - a, older_step = step;
+  // x below this resolution is rounding: the bracket cannot shrink further.
+  const double x_resolution = 1e-13 * (std::abs(a) + std::abs(b)) + 1e-300;
+  while (n < opt.max_iterations) {
+    if (std::signbit(Mb) == std::signbit(Mc)) {  // keep [b, c] a sign change
+      c = a;
+      Mc = Ma;
+      step = older_step = b - a;
+    }
+    if (std::abs(Mc) < std::abs(Mb)) {  // b the better end
+      a = b;
+      b = c;
+      c = a;
+      Ma = Mb;
+      Mb = Mc;
+      Mc = Ma;
+    }
+    const double half = 0.5 * (c - b);
+    if (std::abs(half) <= x_resolution) {
+      r.x = b;
+      r.moment_Nmm = Mb;
+      r.message = "M changes sign across " + std::to_string(b) + " without a root (|M| = " +
+                  std::to_string(std::abs(Mb)) + " N·mm > tol): a jump, not an equilibrium";
+      return r;
+    }
+    double next = half;  // bisection unless interpolation is safe
+    if (std::abs(older_step) >= x_resolution && std::abs(Ma) > std::abs(Mb)) {
+      const double s = Mb / Ma;
+      double p, q;
+      if (a == c) {  // two points: secant
+        p = 2.0 * half * s;
+        q = 1.0 - s;
+      } else {  // three points: inverse quadratic interpolation
+        const double qa = Ma / Mc, rb = Mb / Mc;
+        p = s * (2.0 * half * qa * (qa - rb) - (b - a) * (rb - 1.0));
+        q = (qa - 1.0) * (rb - 1.0) * (s - 1.0);
+      }
+      if (p > 0.0) q = -q;
+      p = std::abs(p);
+      // Accept the interpolated step only well inside the bracket and shorter than half the
+      // step before last (Dekker's safeguard, which bounds the number of slow steps).
+      if (2.0 * p < std::min(3.0 * half * q - std::abs(x_resolution * q), std::abs(older_step * q))) {
+        older_step = step;
+        next = p / q;
+      } else {
+        older_step = step = half;
+      }
+    } else {
+      older_step = step = half;
+    }
+    step = next;
+    a = b;
+    Ma = Mb;
+    b += std::abs(step) > x_resolution ? step : std::copysign(x_resolution, half);
+    Mb = evaluate(b);
+    if (r.converged) return r;
+    if (!std::isfinite(Mb)) {
+      r.message = "M is not finite at x = " + std::to_string(b);
+      return r;
+    }
+  }
+  r.message = "brent did not reach |M| <= tol in " + std::to_string(opt.max_iterations) + " evaluations";
+  return r;
+}
+
+RootResult solve_praxis_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt) {
+  if (a == b) return degenerate_bracket(f, a, opt);
+  RootResult r;
   // Until an evaluation gives a finite M there is no best point: all-NaN probes (a NaN hole)
   // must not leave the zero-initialised M looking like |M| <= tol.
   r.x = 0.5 * (a + b);
@@ -183,16 +269,19 @@ RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootO
   };
   const double lo = std::min(a, b), hi = std::max(a, b);
   MinimizerOptions mo;
-  mo.algorithm = MinimizerAlgorithm::bobyqa;
+  mo.algorithm = MinimizerAlgorithm::praxis;
+  // PRAXIS keeps to a box by an infinite objective outside it, which spoils its parabolic line
+  // searches when the root is near an edge of a one-cell bracket: its box is the whole range,
+  // it starts inside the bracket with steps of a quarter of it.
   mo.stopval = opt.tol_Nmm * opt.tol_Nmm;  // stop as soon as |M| ≤ ε (paper eq. 34)
   mo.xtol_rel = 1e-15;
   mo.max_evaluations = opt.max_iterations;
   mo.initial_step = {0.25 * (hi - lo)};
-  const MinimizerResult m = minimize_bounded(m_squared, {0.5 * (lo + hi)}, {lo}, {hi}, mo);
+  const MinimizerResult m = minimize_bounded(m_squared, {0.5 * (lo + hi)}, {opt.lo}, {opt.hi}, mo);
   r.converged = std::abs(r.moment_Nmm) <= opt.tol_Nmm;
   if (!r.converged)
-    r.message = "NLopt BOBYQA stopped (" + m.status + ") at |M| = " +
-                std::to_string(std::abs(r.moment_Nmm)) + " N·mm > tol";
+    r.message = "NLopt PRAXIS stopped (" + m.status + ") at |M| = " + std::to_string(std::abs(r.moment_Nmm)) +
+                " N·mm > tol";
   return r;
 }
 

@@ -70,14 +70,19 @@ struct SignChangeScan {
 // on which M changes sign; a node where M is exactly 0 yields a degenerate bracket.
 SignChangeScan scan_sign_changes(const ProbeFn& f, const std::vector<double>& nodes, double lo, double hi);
 
-// The "brent" method, driven through NLopt (root_solvers.cpp is the only NLopt user).
-// NLopt has no scalar root finder, so the root of M on a sign-change bracket [a, b] is found
-// as the minimiser of M² with stopval = ε², bounded to the bracket, using NLopt's BOBYQA
-// (derivative-free, bound-constrained: an independent check of Newton's analytic slopes).
-// It is not Brent's algorithm itself; the method keeps the name "brent" for the CLI. NLopt's
-// PRAXIS (Brent's principal-axis method) was tried first and stalled above ε in 32 of 870
-// solvable queries of a sweep over the paper's tables; BOBYQA reached 1e-5 N·mm in all 870.
-// Requires M(a)·M(b) ≤ 0. Converged only when |M| ≤ opt.tol_Nmm was actually reached.
-RootResult solve_nlopt_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt);
+// The "brent" method: Brent–Dekker on a sign-change bracket [a, b] (Brent 1973, ch. 4) —
+// inverse quadratic interpolation or a secant step where it stays well inside the bracket,
+// bisection otherwise, so the bracket shrinks at least geometrically and the solve always
+// ends; no derivative is used (an independent check of Newton's analytic slopes). Converged
+// only when |M| ≤ opt.tol_Nmm was reached; a bracket that collapses onto a jump of M (a
+// sign change without a root) is reported as not converged. Requires M(a)·M(b) ≤ 0; both
+// end points count as iterations.
+RootResult solve_brent_dekker(const ProbeFn& f, double a, double b, const RootOptions& opt);
+
+// The "praxis" method: the root as the minimiser of M² on the bracket [a, b], with
+// stopval = ε², by NLopt's PRAXIS (Brent's principal-axis minimiser). A minimiser only knows
+// M², so it can stop at a small |M| > ε (a flat valley in M²); that is reported as not
+// converged. Requires M(a)·M(b) ≤ 0.
+RootResult solve_praxis_bracket(const ProbeFn& f, double a, double b, const RootOptions& opt);
 
 }  // namespace elbow::eq

@@ -111,9 +111,9 @@ struct SolveKeyword {
 };
 
 const SolveKeyword kSolveKeywords[] = {
-    {"method", "\"newton\" (default) | \"secant\" | \"brent\" | \"interp\"",
+    {"method", "\"newton\" (default) | \"secant\" | \"brent\" | \"praxis\" | \"interp\"",
      [](SolveOptions& o, py::handle v) { o.method = eq::parse_method(cast_keyword<std::string>(v, "method", "a str")); }},
-    {"theta0", "start angle, deg (newton, brent); the secant's auxiliary point theta(0); default 60",
+    {"theta0", "start angle, deg (newton; brent and praxis take the bracket nearest it); the secant's auxiliary point theta(0); default 60",
      [](SolveOptions& o, py::handle v) { o.theta0_deg = finite_number(v, "theta0"); }},
     {"theta1", "the secant's first iterate theta(1), deg; default theta0 + 1",
      [](SolveOptions& o, py::handle v) { o.theta1_deg = finite_number(v, "theta1"); }},

@@ -52,7 +52,7 @@ def test_forward_table_4(engine, paper_table_path, ref_force):
                      "--force", repr(ref_force), "--method", "secant", "--theta0", 60, "--theta1", 61, "--history"))
 
 
-@pytest.mark.parametrize("method", ["newton", "secant", "brent", "interp"])
+@pytest.mark.parametrize("method", ["newton", "secant", "brent", "praxis", "interp"])
 def test_forward_each_method(engine, paper_table_path, method):
     r = engine.forward(0.8858, 0.29, 44.0, method=method, history=True)
     same(r, cli_json("solve", "forward", "--table", paper_table_path, "--alpha-b", 0.8858, "--alpha-t", 0.29,

@@ -15,7 +15,7 @@ namespace {
 using testing::paper_engine;
 
 constexpr double kTol = 1e-5;  // N·mm, paper eq. 34
-const Method kMethods[] = {Method::secant, Method::newton, Method::brent, Method::interp};
+const Method kEveryMethod[] = {Method::secant, Method::newton, Method::brent, Method::praxis, Method::interp};
 
 SolveOptions opts(Method m) {
   SolveOptions o;
@@ -51,7 +51,7 @@ TEST(EnginePaper, ReferenceState) {
 TEST(EnginePaper, Table4ForwardBackToSeventyDegrees) {
   const Engine e = paper_engine();
   const double F = reference_force_N(e);
-  for (Method m : kMethods) {
+  for (Method m : kEveryMethod) {
     SolveOptions o = opts(m);
     o.theta0_deg = m == Method::secant ? 60.0 : 61.0;  // secant: θ⁽⁰⁾ = 60°, θ⁽¹⁾ = 61° (paper)
     o.theta1_deg = 61.0;
@@ -79,7 +79,7 @@ TEST(EnginePaper, Table4ForwardBackToSeventyDegrees) {
 TEST(EnginePaper, Table2InverseTricepsBackToPoint29) {
   const Engine e = paper_engine();
   const double F = reference_force_N(e);
-  for (Method m : kMethods) {
+  for (Method m : kEveryMethod) {
     SolveOptions o = opts(m);
     o.alpha1 = 0.20;
     const Answer a = e.inverse({Muscle::triceps, 70.0, 0.8858, F}, o);
@@ -99,7 +99,7 @@ TEST(EnginePaper, Table2InverseTricepsBackToPoint29) {
 TEST(EnginePaper, Table3InverseBicepsBackToPoint8858) {
   const Engine e = paper_engine();
   const double F = reference_force_N(e);
-  for (Method m : kMethods) {
+  for (Method m : kEveryMethod) {
     SolveOptions o = opts(m);
     o.alpha1 = 0.56;
     const Answer a = e.inverse({Muscle::biceps, 70.0, 0.29, F}, o);
@@ -119,7 +119,7 @@ TEST(EnginePaper, Table5SeriesAngles) {
   const Engine e = paper_engine();
   const std::vector<SeriesStep> steps = {{1, 0.8858, 0.29, 44}, {2, 0.32, 0.29, 44}, {3, 0.65, 0.29, 44}};
   const double paper[] = {57.469, 38.273, 50.097};
-  for (Method m : kMethods) {
+  for (Method m : kEveryMethod) {
     const auto answers = e.series(steps, opts(m));
     ASSERT_EQ(answers.size(), 3u);
     for (int k = 0; k < 3; ++k) {
@@ -151,21 +151,34 @@ TEST(EnginePaper, NewtonNeedsAtMostFourIterationsOnEveryPaperScenario) {
     EXPECT_LE(a.iterations, 4);
 }
 
+// Every root finder that is guaranteed to end at |M| ≤ ε agrees with Newton over a sweep of
+// activations and loads. PRAXIS minimises M² and may stop short of ε (docs/equilibrium.md,
+// "Methods"): where it converges it is the same root, and where it does not, the answer says
+// so and still lies next to the root.
 TEST(EnginePaper, MethodsAgreeAcrossTheActivationRange) {
   const Engine e = paper_engine();
+  int praxis_short = 0, n = 0;
   for (double ab : {0.0, 0.3, 0.7, 1.0})
     for (double at : {0.0, 0.29, 1.0})
       for (double F : {-30.0, 0.0, 44.0}) {
         const Answer ref = e.forward({ab, at, F}, opts(Method::newton));
         expect_equilibrium(ref);
-        for (Method m : kMethods) {
+        ++n;
+        for (Method m : kEveryMethod) {
           const Answer a = e.forward({ab, at, F}, opts(m));
+          if (m == Method::praxis && !a.converged) {
+            ++praxis_short;
+            EXPECT_GT(std::abs(a.moment_Nmm), kTol);
+            EXPECT_NEAR(a.theta_deg, ref.theta_deg, 1e-3) << ab << " " << at << " " << F;
+            continue;
+          }
           expect_equilibrium(a);
           EXPECT_NEAR(a.theta_deg, ref.theta_deg, 1e-4) << method_name(m) << " " << ab << " " << at << " " << F;
         }
         // The force that holds this equilibrium is the F we started from (eq. 35 closes the loop).
         EXPECT_NEAR(e.state({ref.theta_deg, ab, at}, {}).force_N, F, 1e-6);
       }
+  EXPECT_LE(praxis_short, n / 4) << "PRAXIS stopped short of the tolerance in " << praxis_short << " of " << n;
 }
 
 TEST(EnginePaper, MomentDerivativesMatchFiniteDifferences) {
@@ -225,7 +238,7 @@ TEST(EnginePaper, SeriesRejectsABadStepBeforeSolvingAndNamesIt) {
 TEST(EnginePaper, NoEquilibriumInRangeIsNotConverged) {
   const Engine e = paper_engine();
   // A huge flexing force pins every method at the bound: never reported as a result.
-  for (Method m : kMethods) {
+  for (Method m : kEveryMethod) {
     const Answer a = e.forward({0.0, 1.0, -2000.0}, opts(m));
     EXPECT_FALSE(a.converged) << method_name(m);
     EXPECT_FALSE(a.message.empty());

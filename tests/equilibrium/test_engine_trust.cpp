@@ -29,7 +29,7 @@ TEST(EngineTrust, UntrustedAnswerIsRefused) {
   ForceTable t = paper_table();
   t.triceps.converged(48, 3) = 0;  // the value is still there, but not certified
   const Engine e(std::make_shared<TableForceSource>(t));
-  for (Method m : {Method::secant, Method::newton, Method::brent, Method::interp}) {
+  for (Method m : {Method::secant, Method::newton, Method::brent, Method::praxis, Method::interp}) {
     SolveOptions o;
     o.method = m;
     try {
@@ -93,7 +93,7 @@ TEST(EngineTrust, AnUntrustedEvaluationOnTheWayMakesTheAnswerUntrusted) {
   // The answer itself sits on trusted data: judged at the final point alone it would pass.
   EXPECT_TRUE(e.source().evaluate(70.0, 0.8858, 0.29).trusted());
   EXPECT_FALSE(e.source().evaluate(60.0, 0.8858, 0.29).trusted());
-  for (Method m : {Method::secant, Method::newton, Method::brent, Method::interp}) {
+  for (Method m : {Method::secant, Method::newton, Method::brent, Method::praxis, Method::interp}) {
     SolveOptions o;
     o.method = m;
     o.theta0_deg = 60.0;  // secant: θ⁽⁰⁾ = 60°, θ⁽¹⁾ = 61° (paper); newton starts at 60°
@@ -134,7 +134,7 @@ TEST(EngineTrust, InverseAuxiliaryPointCountsForTrust) {
 
 TEST(EngineTrust, NaNHoleIsNeverAnAnswerEvenWhenUntrustedIsAllowed) {
   const Engine e(std::make_shared<TableForceSource>(table_with_hole()));
-  for (Method m : {Method::secant, Method::newton, Method::brent, Method::interp}) {
+  for (Method m : {Method::secant, Method::newton, Method::brent, Method::praxis, Method::interp}) {
     SolveOptions o;
     o.method = m;
     o.allow_untrusted = true;

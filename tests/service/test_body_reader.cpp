@@ -92,7 +92,7 @@ std::string random_forward_body(std::mt19937_64& rng, int n, bool options) {
     number("alpha_b", unit(rng));
     number("force_N", force(rng));
     if (options) {
-      const char* methods[] = {"secant", "newton", "brent", "interp"};
+      const char* methods[] = {"secant", "newton", "brent", "praxis", "interp"};
       body += std::string("\"method\":\"") + methods[rng() % 4] + "\",";
       number("theta0", angle(rng));
       body += std::string("\"allow_untrusted\":") + (rng() % 2 ? "true" : "false") + ",";
