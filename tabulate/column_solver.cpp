@@ -178,124 +178,58 @@ ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::V
   if (no_contact_reference) free_.reset(new Walker{MuscleModel(config, name, false), *no_contact_reference, {}, 0.0});
 }
 
-void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
-                                 const std::vector<bool>& wanted, const std::vector<double>& alpha,
-                                 const ColumnOutputs& out, const Emit& emit, int outer_index) {
-  if (wanted.size() != theta_indices.size()) throw std::logic_error("solve_segment: wanted of the wrong size");
-  const bool no_contact = out.no_contact || out.no_contact_fields;
-  if (no_contact && !free_) throw std::logic_error("solve_segment: no-contact outputs need a no-contact reference");
-  const std::string name = kMuscleNames[std::size_t(muscle_)];
-  std::size_t last = theta_indices.size();
-  while (last > 0 && !wanted[last - 1]) --last;
-  if (last == 0) return;
-  std::vector<Walker*> walkers{contact_.get()};
-  if (no_contact) walkers.push_back(free_.get());
-  for (Walker* w : walkers)
-    if (!w->start()) throw NotConverged(name + ": cached reference state did not converge");
-  const int n_elements = contact_->model.mesh().mesh.n_elements();
-  // A node no approach reached: NaN fibre stretch like any failed solve.
-  const auto failed_state = [&] {
-    MuscleState s;
-    s.fibre_stretch.assign(std::size_t(n_elements) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
-    return s;
-  };
-  const auto store = [&](PointResult& p, std::size_t w, const MuscleState& s) {
-    if (w == 0) {
-      PointResult q = point_from(s, out.fields);
-      q.converged_no_contact = p.converged_no_contact;
-      q.force_no_contact_N = p.force_no_contact_N;
-      q.fibre_stretch_no_contact = std::move(p.fibre_stretch_no_contact);
-      q.newton_iterations += p.newton_iterations;  // a retry reports the node's whole effort
-      p = std::move(q);
-    } else {
-      p.converged_no_contact = s.converged ? 1 : 0;
-      p.force_no_contact_N = s.converged ? s.force_N : kNaN;
-      if (out.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
-    }
-  };
-  // Columns are held back until the segment ends, with their converged states, for the walk
-  // back (below): the lowest rows are solved there and failed nodes retried. Only a job with no
-  // row at or below kSweepAlphaMax emits its columns before its first failure as they come.
-  struct Held {
-    double theta_deg;
-    bool emit;
-    ColumnResult column;
-    std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
-    bool failed = false;
-    bool descended = false;  // down to the lowest α (else the sweep rows are left to the walk back)
-  };
-  // Every walker's chain step to a node (the k-th of the walk), at the highest α.
-  const auto chain_step = [&](std::size_t k, double theta) {
-    std::vector<MuscleState> at_chain(walkers.size());
-    for (std::size_t w = 0; w < walkers.size(); ++w) {
-      if (k > 0 && !walkers[w]->resume())
-        throw NotConverged(name + ": chain state at " + std::to_string(walkers[w]->chain_theta) +
-                           " deg did not re-converge");
-      walkers[w]->step(theta, alpha.back(), at_chain[w]);
-    }
-    return at_chain;
-  };
-  // The chain step to a node and its α descent (down to α index j_min), with the states.
-  const auto solve_column = [&](std::size_t k, int theta_index, bool emit_it, std::size_t j_min) {
-    const double theta = theta_axis.at(std::size_t(theta_index));
-    const std::vector<MuscleState> at_chain = chain_step(k, theta);
-    Held h{theta, emit_it, {}, std::vector<std::vector<Eigen::VectorXd>>(walkers.size(), std::vector<Eigen::VectorXd>(alpha.size()))};
-    ColumnResult& c = h.column;
-    c.muscle = muscle_;
-    c.theta_index = theta_index;
-    c.fields = out.fields;
-    c.no_contact = no_contact;
-    c.no_contact_fields = out.no_contact_fields;
-    c.n_elements = out.fields || out.no_contact_fields ? n_elements : 0;
-    c.points.resize(alpha.size());
-    h.descended = j_min == 0;
-    for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = alpha.size(); j-- > j_min;) {
-        // Without a converged chain state at this θ there is nothing to descend from.
-        const bool top = j + 1 == alpha.size();
-        MuscleState s;
-        if (!at_chain[w].converged || top)
-          s = at_chain[w];
-        else if (fail_descent_ && fail_descent_(theta_index, j))
-          s = failed_state();
-        else
-          s = walkers[w]->model.solve(theta, alpha[j]);
-        store(c.points[j], w, s);
-        if (s.converged) h.state[w][j] = walkers[w]->model.solver().state();
-        h.failed = h.failed || !s.converged;
+// One solve_segment call: the walk's state, and its stages in the order they run.
+class ColumnSolver::SegmentWalk {
+ public:
+  // Every walker starts at its reference state.
+  SegmentWalk(ColumnSolver& owner, const std::vector<double>& theta_axis, const std::vector<double>& alpha,
+              const ColumnOutputs& out)
+      : owner_(owner), theta_axis_(theta_axis), alpha_(alpha), out_(out),
+        no_contact_(out.no_contact || out.no_contact_fields), name_(kMuscleNames[std::size_t(owner.muscle_)]),
+        n_elements_(owner.contact_->model.mesh().mesh.n_elements()) {
+    walkers_.push_back(owner.contact_.get());
+    if (no_contact_) walkers_.push_back(owner.free_.get());
+    for (Walker* w : walkers_)
+      if (!w->start()) throw NotConverged(name_ + ": cached reference state did not converge");
+    // The lowest rows (α ≤ kSweepAlphaMax) of every column but the outermost are reached in θ,
+    // from the node one step outward at the same α, walking back toward θ₀ (walk_back); so the
+    // forward pass descends only to the row above them, and no column is final before its
+    // segment ends.
+    while (n_sweep_ + 1 < alpha_.size() && alpha_[n_sweep_] <= kSweepAlphaMax) ++n_sweep_;
+  }
+
+  // The chain through the first `last` nodes, each wanted column descended in α. Columns are
+  // held back until the segment ends, with their converged states, for the walk back: the
+  // lowest rows are solved there and failed nodes retried. Only a job with no row at or below
+  // kSweepAlphaMax emits its columns before its first failure as they come.
+  void forward_pass(const std::vector<int>& theta_indices, const std::vector<bool>& wanted, std::size_t last,
+                    const Emit& emit) {
+    for (std::size_t k = 0; k < last; ++k) {
+      if (!wanted[k] && held_.empty()) {  // only the chain passes through
+        chain_step(k, theta_axis_.at(std::size_t(theta_indices[k])));
+        continue;
       }
-    return h;
-  };
-  // The lowest rows (α ≤ kSweepAlphaMax) of every column but the outermost are reached in θ,
-  // from the node one step outward at the same α, walking back toward θ₀ (below); so the
-  // forward pass descends only to the row above them, and no column is final before its
-  // segment ends.
-  std::size_t n_sweep = 0;
-  while (n_sweep + 1 < alpha.size() && alpha[n_sweep] <= kSweepAlphaMax) ++n_sweep;
-  std::vector<Held> held;
-  for (std::size_t k = 0; k < last; ++k) {
-    if (!wanted[k] && held.empty()) {  // only the chain passes through
-      chain_step(k, theta_axis.at(std::size_t(theta_indices[k])));
-      continue;
+      Held h = solve_column(k, theta_indices[k], wanted[k], k + 1 == last ? 0 : n_sweep_);
+      if (held_.empty() && !h.failed && n_sweep_ == 0) {
+        emit(std::move(h.column));
+        continue;
+      }
+      held_.push_back(std::move(h));
     }
-    Held h = solve_column(k, theta_indices[k], wanted[k], k + 1 == last ? 0 : n_sweep);
-    if (held.empty() && !h.failed && n_sweep == 0) {
-      emit(std::move(h.column));
-      continue;
-    }
-    held.push_back(std::move(h));
   }
+
   // The outermost held column has no neighbour in the segment: if it failed somewhere, one
-  // more chain step to the node beyond (the next column, or the next segment's first) gives
-  // it one, solved down to the lowest failed α and never emitted.
-  const int beyond = last < theta_indices.size() ? theta_indices[last] : outer_index;
-  if (!held.empty() && held.back().failed && beyond >= 0) {
-    std::size_t j_min = alpha.size() - 1;
-    for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = 0; j < alpha.size(); ++j)
-        if (held.back().state[w][j].size() == 0) j_min = std::min(j_min, j);
-    held.push_back(solve_column(last, beyond, false, j_min));
+  // more chain step to the node beyond (the next column, or the next segment's first; -1 for
+  // none) gives it one, solved down to the lowest failed α and never emitted.
+  void column_beyond(std::size_t k, int beyond) {
+    if (held_.empty() || !held_.back().failed || beyond < 0) return;
+    std::size_t j_min = alpha_.size() - 1;
+    for (std::size_t w = 0; w < walkers_.size(); ++w)
+      for (std::size_t j = 0; j < alpha_.size(); ++j)
+        if (held_.back().state[w][j].size() == 0) j_min = std::min(j_min, j);
+    held_.push_back(solve_column(k, beyond, false, j_min));
   }
+
   // Walking back toward θ₀, column by column from the outermost: a node of the lowest rows
   // starts from the node one θ step outward at the same α, and where that fails (or there is
   // none) descends from the node above it; a node of the other rows whose descent failed is
@@ -305,97 +239,214 @@ void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const st
   // takes 100–250 (docs/tabulate.md). Held columns are consecutive, and wanted nodes always
   // form the end of a segment (a resumed segment misses exactly its unemitted suffix), so a
   // resumed segment walks back exactly as an uninterrupted one.
+  void walk_back() {
+    for (std::size_t i = held_.size(); i-- > 1;)
+      for (std::size_t w = 0; w < walkers_.size(); ++w)
+        for (std::size_t j = alpha_.size(); j-- > 0;)
+          if (held_[i - 1].state[w][j].size() == 0) walk_back_node(held_[i], held_[i - 1], w, j);
+  }
+
+  // A node still not reached is retried from the nearest converged node below it in its column
+  // (an ascent in α). Descents and steps from outward can miss a node their neighbours reach:
+  // the zone-aligned triceps at 150° converges at α = 1 and 0.8 by the descent from α = 1, but
+  // not at 0.9 (a model calibrated earlier; CHANGELOG.md), and at the end of the grid there is
+  // no outward. Rows ascend in order, so a node reached this way is the start of the next.
+  void ascend() {
+    for (Held& h : held_) {
+      if (!h.emit) continue;
+      for (std::size_t w = 0; w < walkers_.size(); ++w)
+        for (std::size_t j = 1; j < alpha_.size(); ++j) {
+          if (h.state[w][j].size() > 0) continue;
+          std::size_t below = j - 1;
+          while (below > 0 && h.state[w][below].size() == 0) --below;
+          if (h.state[w][below].size() == 0) continue;  // nothing converged below
+          if (owner_.fail_ascent_ && owner_.fail_ascent_(h.column.theta_index, j)) continue;
+          // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
+          // resumed after some of its columns were emitted holds only the rest, and its ascents
+          // must not depend on those the full run made before them.
+          if (!walkers_[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha_[below])) continue;
+          keep_if_converged(h, w, j, walkers_[w]->model.solve(h.theta_deg, alpha_[j]));
+        }
+    }
+  }
+
+  // Last resort for a node that no neighbour reached: the cold continuation from the reference
+  // state, θ and α together, as `elbow muscle-force` solves it. An earlier calibration's biceps
+  // without contact had 22 such nodes in the full table (all converge cold); a node that fails
+  // this too is emitted as not converged.
+  void solve_cold() {
+    for (Held& h : held_) {
+      if (!h.emit) continue;
+      for (std::size_t w = 0; w < walkers_.size(); ++w)
+        for (std::size_t j = 0; j < alpha_.size(); ++j) {
+          if (h.state[w][j].size() > 0) continue;
+          if ((owner_.fail_cold_ && owner_.fail_cold_(h.column.theta_index, j)) || !walkers_[w]->start()) continue;
+          keep_if_converged(h, w, j, walkers_[w]->model.solve(h.theta_deg, alpha_[j]));
+        }
+    }
+  }
+
+  void emit_held(const Emit& emit) {
+    for (Held& h : held_)
+      if (h.emit) emit(std::move(h.column));
+  }
+
+ private:
+  struct Held {
+    double theta_deg;
+    bool emit;
+    ColumnResult column;
+    std::vector<std::vector<Eigen::VectorXd>> state;  // [walker][α], empty where not converged
+    bool failed = false;
+    bool descended = false;  // down to the lowest α (else the sweep rows are left to the walk back)
+  };
+
+  // A node no approach reached: NaN fibre stretch like any failed solve.
+  MuscleState failed_state() const {
+    MuscleState s;
+    s.fibre_stretch.assign(std::size_t(n_elements_) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
+    return s;
+  }
+
+  // Walker 0 (with contact) owns the point; walker 1 fills its no-contact companion.
+  void store(PointResult& p, std::size_t w, const MuscleState& s) const {
+    if (w == 0) {
+      PointResult q = point_from(s, out_.fields);
+      q.converged_no_contact = p.converged_no_contact;
+      q.force_no_contact_N = p.force_no_contact_N;
+      q.fibre_stretch_no_contact = std::move(p.fibre_stretch_no_contact);
+      q.newton_iterations += p.newton_iterations;  // a retry reports the node's whole effort
+      p = std::move(q);
+    } else {
+      p.converged_no_contact = s.converged ? 1 : 0;
+      p.force_no_contact_N = s.converged ? s.force_N : kNaN;
+      if (out_.no_contact_fields) p.fibre_stretch_no_contact = s.fibre_stretch;
+    }
+  }
+
+  // A converged solve of node (h, j) by walker w is stored with its state.
+  void keep_if_converged(Held& h, std::size_t w, std::size_t j, const MuscleState& s) {
+    if (!s.converged) return;
+    store(h.column.points[j], w, s);
+    h.state[w][j] = walkers_[w]->model.solver().state();
+  }
+
+  // Every walker's chain step to a node (the k-th of the walk), at the highest α.
+  std::vector<MuscleState> chain_step(std::size_t k, double theta) {
+    std::vector<MuscleState> at_chain(walkers_.size());
+    for (std::size_t w = 0; w < walkers_.size(); ++w) {
+      if (k > 0 && !walkers_[w]->resume())
+        throw NotConverged(name_ + ": chain state at " + std::to_string(walkers_[w]->chain_theta) +
+                           " deg did not re-converge");
+      walkers_[w]->step(theta, alpha_.back(), at_chain[w]);
+    }
+    return at_chain;
+  }
+
+  // The chain step to a node and its α descent (down to α index j_min), with the states.
+  Held solve_column(std::size_t k, int theta_index, bool emit_it, std::size_t j_min) {
+    const double theta = theta_axis_.at(std::size_t(theta_index));
+    const std::vector<MuscleState> at_chain = chain_step(k, theta);
+    Held h{theta, emit_it, {},
+           std::vector<std::vector<Eigen::VectorXd>>(walkers_.size(), std::vector<Eigen::VectorXd>(alpha_.size()))};
+    ColumnResult& c = h.column;
+    c.muscle = owner_.muscle_;
+    c.theta_index = theta_index;
+    c.fields = out_.fields;
+    c.no_contact = no_contact_;
+    c.no_contact_fields = out_.no_contact_fields;
+    c.n_elements = out_.fields || out_.no_contact_fields ? n_elements_ : 0;
+    c.points.resize(alpha_.size());
+    h.descended = j_min == 0;
+    for (std::size_t w = 0; w < walkers_.size(); ++w)
+      for (std::size_t j = alpha_.size(); j-- > j_min;) {
+        // Without a converged chain state at this θ there is nothing to descend from.
+        const bool top = j + 1 == alpha_.size();
+        MuscleState s;
+        if (!at_chain[w].converged || top)
+          s = at_chain[w];
+        else if (owner_.fail_descent_ && owner_.fail_descent_(theta_index, j))
+          s = failed_state();
+        else
+          s = walkers_[w]->model.solve(theta, alpha_[j]);
+        store(c.points[j], w, s);
+        if (s.converged) h.state[w][j] = walkers_[w]->model.solver().state();
+        h.failed = h.failed || !s.converged;
+      }
+    return h;
+  }
+
   // Solves (θ, α) from a converged state; false, with s untouched, if there is no start. The
   // LU factors of the walk's previous step stay as preconditioner (a factorisation saved per
   // step; the walk's order is fixed, so the numbers still are).
-  const auto from = [&](Walker& w, const Eigen::VectorXd& start, double theta_start, double alpha_start,
-                        double theta, double alpha_to, MuscleState& s) {
+  static bool from(Walker& w, const Eigen::VectorXd& start, double theta_start, double alpha_start, double theta,
+                   double alpha_to, MuscleState& s) {
     if (start.size() == 0) return false;
     w.model.continue_from(start, theta_start, alpha_start);
     s = w.model.solve(theta, alpha_to);
     return true;
-  };
-  for (std::size_t i = held.size(); i-- > 1;) {
-    Held& outer = held[i];
-    Held& inner = held[i - 1];
-    for (std::size_t w = 0; w < walkers.size(); ++w) {
-      Walker& walker = *walkers[w];
-      for (std::size_t j = alpha.size(); j-- > 0;) {
-        if (inner.state[w][j].size() > 0) continue;
-        PointResult& p = inner.column.points[j];
-        const auto keep = [&](const MuscleState& s) {
-          store(p, w, s);
-          if (s.converged) inner.state[w][j] = walker.model.solver().state();
-          return s.converged;
-        };
-        MuscleState s;
-        if (j >= n_sweep || inner.descended) {  // a failed descent, retried from outward
-          if (from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s) &&
-              s.converged)
-            keep(s);
-          continue;
-        }
-        // The step from outward first (the hook may fail it), then the descent from the nearest
-        // converged node above, as in the forward pass.
-        const bool first_fails = fail_descent_ && fail_descent_(inner.column.theta_index, j);
-        bool tried = false;
-        if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha[j], inner.theta_deg, alpha[j], s)) {
-          tried = true;
-          if (keep(s)) continue;
-        }
-        std::size_t above = j + 1;
-        while (above + 1 < alpha.size() && inner.state[w][above].size() == 0) ++above;
-        if (from(walker, inner.state[w][above], inner.theta_deg, alpha[above], inner.theta_deg, alpha[j], s)) {
-          tried = true;
-          keep(s);
-        }
-        if (!tried) store(p, w, failed_state());  // no start at all: reported as not converged
-      }
+  }
+
+  // One node (inner, j) of the walk back, for walker w, from the column outward of it.
+  void walk_back_node(Held& outer, Held& inner, std::size_t w, std::size_t j) {
+    Walker& walker = *walkers_[w];
+    PointResult& p = inner.column.points[j];
+    const auto keep = [&](const MuscleState& s) {
+      store(p, w, s);
+      if (s.converged) inner.state[w][j] = walker.model.solver().state();
+      return s.converged;
+    };
+    MuscleState s;
+    if (j >= n_sweep_ || inner.descended) {  // a failed descent, retried from outward
+      if (from(walker, outer.state[w][j], outer.theta_deg, alpha_[j], inner.theta_deg, alpha_[j], s) && s.converged)
+        keep(s);
+      return;
     }
+    // The step from outward first (the hook may fail it), then the descent from the nearest
+    // converged node above, as in the forward pass.
+    const bool first_fails = owner_.fail_descent_ && owner_.fail_descent_(inner.column.theta_index, j);
+    bool tried = false;
+    if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha_[j], inner.theta_deg, alpha_[j], s)) {
+      tried = true;
+      if (keep(s)) return;
+    }
+    std::size_t above = j + 1;
+    while (above + 1 < alpha_.size() && inner.state[w][above].size() == 0) ++above;
+    if (from(walker, inner.state[w][above], inner.theta_deg, alpha_[above], inner.theta_deg, alpha_[j], s)) {
+      tried = true;
+      keep(s);
+    }
+    if (!tried) store(p, w, failed_state());  // no start at all: reported as not converged
   }
-  // A node still not reached is retried from the nearest converged node below it in its column
-  // (an ascent in α). Descents and steps from outward can miss a node their neighbours reach:
-  // the zone-aligned triceps at 150° converges at α = 1 and 0.8 by the descent from α = 1, but
-  // not at 0.9 (a model calibrated earlier; CHANGELOG.md), and at the end of the grid there is no outward.
-  // Rows ascend in order, so a node reached this way is the start of the next.
-  for (Held& h : held) {
-    if (!h.emit) continue;
-    for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = 1; j < alpha.size(); ++j) {
-        if (h.state[w][j].size() > 0) continue;
-        std::size_t below = j - 1;
-        while (below > 0 && h.state[w][below].size() == 0) --below;
-        if (h.state[w][below].size() == 0) continue;  // nothing converged below
-        if (fail_ascent_ && fail_ascent_(h.column.theta_index, j)) continue;
-        // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
-        // resumed after some of its columns were emitted holds only the rest, and its ascents
-        // must not depend on those the full run made before them.
-        if (!walkers[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha[below])) continue;
-        const MuscleState s = walkers[w]->model.solve(h.theta_deg, alpha[j]);
-        if (s.converged) {
-          store(h.column.points[j], w, s);
-          h.state[w][j] = walkers[w]->model.solver().state();
-        }
-      }
-  }
-  // Last resort for a node that no neighbour reached: the cold continuation from the reference
-  // state, θ and α together, as `elbow muscle-force` solves it. An earlier calibration's biceps
-  // without contact had 22 such nodes in the full table (all converge cold); a node that fails this
-  // too is emitted as not converged.
-  for (Held& h : held) {
-    if (!h.emit) continue;
-    for (std::size_t w = 0; w < walkers.size(); ++w)
-      for (std::size_t j = 0; j < alpha.size(); ++j) {
-        if (h.state[w][j].size() > 0) continue;
-        if ((fail_cold_ && fail_cold_(h.column.theta_index, j)) || !walkers[w]->start()) continue;
-        const MuscleState s = walkers[w]->model.solve(h.theta_deg, alpha[j]);
-        if (!s.converged) continue;
-        store(h.column.points[j], w, s);
-        h.state[w][j] = walkers[w]->model.solver().state();
-      }
-  }
-  for (Held& h : held)
-    if (h.emit) emit(std::move(h.column));
+
+  ColumnSolver& owner_;
+  const std::vector<double>& theta_axis_;
+  const std::vector<double>& alpha_;
+  const ColumnOutputs& out_;
+  bool no_contact_;
+  std::string name_;
+  int n_elements_;
+  std::vector<Walker*> walkers_;
+  std::size_t n_sweep_ = 0;
+  std::vector<Held> held_;
+};
+
+void ColumnSolver::solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
+                                 const std::vector<bool>& wanted, const std::vector<double>& alpha,
+                                 const ColumnOutputs& out, const Emit& emit, int outer_index) {
+  if (wanted.size() != theta_indices.size()) throw std::logic_error("solve_segment: wanted of the wrong size");
+  if ((out.no_contact || out.no_contact_fields) && !free_)
+    throw std::logic_error("solve_segment: no-contact outputs need a no-contact reference");
+  std::size_t last = theta_indices.size();
+  while (last > 0 && !wanted[last - 1]) --last;
+  if (last == 0) return;
+  SegmentWalk walk(*this, theta_axis, alpha, out);
+  walk.forward_pass(theta_indices, wanted, last, emit);
+  walk.column_beyond(last, last < theta_indices.size() ? theta_indices[last] : outer_index);
+  walk.walk_back();
+  walk.ascend();
+  walk.solve_cold();
+  walk.emit_held(emit);
 }
 
 ColumnResult ColumnSolver::solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields) {

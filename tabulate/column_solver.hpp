@@ -127,6 +127,7 @@ class ColumnSolver {
     bool step(double theta_deg, double alpha, MuscleState& at_chain);  // chain step to (θ, α)
     bool resume();                      // at the chain state, fresh factorisation
   };
+  class SegmentWalk;  // one solve_segment call: its state and stages (column_solver.cpp)
   int muscle_;
   std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
   FailurePlan fail_descent_, fail_cold_, fail_ascent_;
