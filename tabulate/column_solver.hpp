@@ -1,20 +1,16 @@
 #pragma once
 // The tabulator's unit of work (docs/model.md §5 continuation): a segment, i.e. a run of one
-// muscle's θ nodes walked away from θ₀. The segment's states at the job's highest α form a
-// chain: the first is reached from the converged reference state (θ₀, α = 0, full
-// pre-stretch), every next one from the previous one; each node's α column descends from its
-// chain state, except at the lowest activations, which are walked back in θ toward θ₀ from
-// the segment's outermost column. The chain runs activated because an active muscle is taut:
-// a passive biceps goes slack in flexion and its continuation in θ away from θ₀ buckles (the
-// α = 0 chain of the default biceps failed from 96° on); walked the other way, from flexion
-// toward θ₀, the muscle is pulled taut step by step and the walk converges in a few
-// iterations. Every chain step and column begins by re-solving at a stored converged state
-// (fresh factorisation); a walk-back step starts from a stored state keeping the LU factors of
-// the step before it, which lies outward of it in the same segment. So a column's numbers
-// depend only on the job's fixed segment layout, never on which thread or rank solved it,
-// what it solved before, or whether earlier columns were skipped on --resume: tables are
-// bit-identical for any thread or rank count.
-// A finished column has a byte encoding shared by the checkpoint file and MPI messages.
+// muscle's θ nodes walked away from its stress-free posture θ_s (docs/model.md §4). The
+// segment's states at the job's highest α form a chain: the first is reached from the
+// converged reference state (the stress-free mesh at θ_s, α = 0), every next one from the
+// previous one; each node's α column descends from its chain state, except at the lowest
+// activations, which are walked back in θ from the segment's outermost column. Every chain
+// step and column begins by re-solving at a stored converged state (fresh factorisation); a
+// walk-back step starts from a stored state keeping the LU factors of the step before it,
+// which lies outward of it in the same segment. So a column's numbers depend only on the
+// job's fixed segment layout, never on which thread or rank solved it, what it solved before,
+// or whether earlier columns were skipped on --resume: tables are bit-identical for any
+// thread or rank count (docs/tabulate.md, "How the work is ordered").
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -26,35 +22,13 @@
 #include <Eigen/Core>
 
 #include "common/domain.hpp"
+#include "tabulate/column_record.hpp"
 #include "model/model_config.hpp"
 #include "model/muscle_model.hpp"
 
 namespace elbow::model {
 
 int muscle_index(const std::string& name);  // throws InputError for other names
-
-// One (θ, α) node. Force-like values are NaN where the solve failed (converged = 0), so a
-// failed node can never pass for data; iterations and residual stay as diagnostics.
-struct PointResult {
-  std::uint8_t converged = 0;
-  std::int32_t newton_iterations = 0;
-  double force_N = 0.0, hinge_moment_Nmm = 0.0, residual_N = 0.0;
-  double contact_force_N = 0.0, contact_normal_integral_N = 0.0;
-  std::array<double, 3> reaction_N{};
-  std::vector<float> fibre_stretch;  // [n_elements × 27] with fields, else empty
-  // The companion solve without contact (paper Fig. 10), when the job asks for it.
-  std::uint8_t converged_no_contact = 0;
-  double force_no_contact_N = 0.0;
-  std::vector<float> fibre_stretch_no_contact;  // [n_elements × 27] with no-contact fields, else empty
-};
-
-struct ColumnResult {
-  int muscle = 0;       // index into kMuscleNames
-  int theta_index = 0;  // into the job's θ axis
-  int n_elements = 0;   // of the fibre fields; 0 without fields
-  bool fields = false, no_contact = false, no_contact_fields = false;  // what the points carry
-  std::vector<PointResult> points;  // one per α, rising
-};
 
 // What a column solve produces besides forces.
 struct ColumnOutputs {
@@ -68,10 +42,6 @@ struct ColumnOutputs {
 // descent to α = 0 there runs into folds (docs/tabulate.md, "The walk back").
 inline constexpr double kSweepAlphaMax = 0.1;
 
-// Binary, host byte order (the checkpoint and MPI peers run the same build). decode throws
-// InputError for bytes that are not a complete encoding.
-std::string encode_column(const ColumnResult& column);
-ColumnResult decode_column(std::string_view bytes);
 
 // The converged reference state of a muscle (with or without contact), solved once per
 // process and copied to every column.
