@@ -13,6 +13,18 @@ DofMap::DofMap(const Mesh& mesh, const std::vector<bool>& constrained) {
     if (!(i < int(constrained.size()) && constrained[i])) free_index_[i] = n_free_++;
 }
 
+Eigen::VectorXd DofMap::free_part(const Eigen::VectorXd& full, double sign) const {
+  Eigen::VectorXd out(n_free_);
+  for (int i = 0; i < n_dofs(); ++i)
+    if (const int f = free_index_[std::size_t(i)]; f >= 0) out[f] = sign * full[i];
+  return out;
+}
+
+void DofMap::add_free(Eigen::VectorXd& full, const Eigen::VectorXd& free, double scale) const {
+  for (int i = 0; i < n_dofs(); ++i)
+    if (const int f = free_index_[std::size_t(i)]; f >= 0) full[i] += scale * free[f];
+}
+
 std::array<int, n_element_dofs> DofMap::element_dofs(const Mesh& mesh, int e) const {
   std::array<int, n_element_dofs> d;
   for (int a = 0; a < n_hex27_nodes; ++a)

@@ -26,6 +26,10 @@ class DofMap {
   int n_free() const { return n_free_; }
   int n_u_dofs() const { return n_u_dofs_; }
   int free_index(int dof) const { return free_index_[dof]; }  // −1 if constrained
+  // The free entries of a full vector (size n_dofs()), in free order, each times sign.
+  Eigen::VectorXd free_part(const Eigen::VectorXd& full, double sign = 1.0) const;
+  // full[i] += scale · free[free_index(i)] at every free DoF i.
+  void add_free(Eigen::VectorXd& full, const Eigen::VectorXd& free, double scale = 1.0) const;
   std::array<int, n_element_dofs> element_dofs(const Mesh& mesh, int e) const;
 
  private:

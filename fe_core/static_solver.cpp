@@ -148,10 +148,7 @@ NewtonReport StaticSolver::newton() {
 
     if (!tangent_current) status = assembler_->assemble(law_, U_, R_, true);
     tangent_current = true;
-    for (int i = 0; i < dofs_->n_dofs(); ++i) {
-      const int f = dofs_->free_index(i);
-      if (f >= 0) rhs[f] = -R_[i];
-    }
+    rhs = dofs_->free_part(R_, -1.0);
     Eigen::VectorXd dU;
     if (!solve_tangent(rhs, dU)) {
       rep.failure = "singular tangent";
@@ -178,10 +175,7 @@ NewtonReport StaticSolver::newton() {
     AssemblyStatus s_trial;
     for (int ls = 0; ls <= options_.max_line_search; ++ls, t *= 0.5) {
       U_trial = U_;
-      for (int i = 0; i < dofs_->n_dofs(); ++i) {
-        const int f = dofs_->free_index(i);
-        if (f >= 0) U_trial[i] += t * dU[f];
-      }
+      dofs_->add_free(U_trial, dU, t);
       s_trial = assembler_->assemble(law_, U_trial, R_trial, false);
       if (!s_trial.valid) continue;
       const double m = merit(norm_over(R_trial, free_u_), norm_over(R_trial, free_p_));
@@ -230,11 +224,7 @@ bool StaticSolver::predictor(const Eigen::VectorXd& dU_constrained) {
   const AssemblyStatus s = assembler_->assemble(law_, U_, R_, true, &dU_constrained, &coupling);
   if (!s.valid) return false;
   // K_ff ΔU_f = −(R_f + K_fc ΔU_c): Newton's first step taken at the old state.
-  Eigen::VectorXd rhs(dofs_->n_free());
-  for (int i = 0; i < dofs_->n_dofs(); ++i) {
-    const int f = dofs_->free_index(i);
-    if (f >= 0) rhs[f] = -R_[i] - coupling[f];
-  }
+  const Eigen::VectorXd rhs = dofs_->free_part(R_, -1.0) - coupling;
   Eigen::VectorXd dU;
   if (!solve_tangent(rhs, dU)) return false;
   for (int i = 0; i < dofs_->n_dofs(); ++i) {
