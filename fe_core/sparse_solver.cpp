@@ -43,6 +43,7 @@ class BlockCache {
       if (void* p = cache().take(size)) return p;
     auto* block = static_cast<Header*>(std::malloc(sizeof(Header) + size));
     if (!block) return nullptr;
+    block->tag = kTag;
     block->capacity = size;
     return block + 1;
   }
@@ -54,6 +55,7 @@ class BlockCache {
   }
   static void* reallocate(void* p, std::size_t size) {
     if (!p) return allocate(size);
+    if (!ours(p)) return std::realloc(p, size);
     if (size <= header(p)->capacity) return p;  // shrinking keeps the block
     void* q = allocate(size);
     if (!q) return nullptr;  // p stays valid, as realloc leaves it
@@ -63,14 +65,21 @@ class BlockCache {
   }
   static void release(void* p) {
     if (!p) return;
+    if (!ours(p)) return std::free(p);
     if (header(p)->capacity >= kLarge && cache().keep(header(p))) return;
     std::free(header(p));
   }
 
  private:
+  // The tag tells our blocks from ones SuiteSparse allocated before these hooks were set
+  // (another library of the same process, e.g. beside the Python module), which go to the
+  // C library unchanged.
   struct alignas(std::max_align_t) Header {
+    std::size_t tag;
     std::size_t capacity;
   };
+  static constexpr std::size_t kTag = 0x656c626f77626c6bULL;  // "elbowblk"
+  static bool ours(void* p) { return header(p)->tag == kTag; }
   static constexpr std::size_t kLarge = std::size_t(1) << 20;
   static constexpr std::size_t kKept = 8;  // blocks per thread: a factorisation's large ones
   static Header* header(void* p) { return static_cast<Header*>(p) - 1; }

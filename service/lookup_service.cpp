@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <exception>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -367,10 +368,20 @@ struct LookupService::Part {
   int status = 200, failed = 0;
   std::string first_error;
   std::optional<HttpResponse> stop;
+  std::exception_ptr crashed;  // anything but bad input: rethrown on the request's thread (500)
 };
 
 void LookupService::solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on,
                                bool was_array, Part& part) const {
+  try {
+    solve_queries(queries, on, was_array, part);
+  } catch (...) {  // on a batch thread an escaping exception would end the process
+    part.crashed = std::current_exception();
+  }
+}
+
+void LookupService::solve_queries(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on,
+                                  bool was_array, Part& part) const {
   part.body = take_buffer();
   reserve_large(part.body, (part.end - part.begin) * 720);  // a forward answer is 600-700 bytes
   eq::JsonWriter w(part.body);
@@ -414,7 +425,9 @@ std::string LookupService::take_buffer() const {
 }
 
 void LookupService::give_back(std::string buffer) const {
-  constexpr std::size_t kKept = 2;  // one large batch on two cores: tens of MB kept, not more
+  constexpr std::size_t kKept = 2;                     // buffers kept for the next batch
+  constexpr std::size_t kKeptBytes = std::size_t(64) << 20;  // each: a larger one goes back to the system
+  if (buffer.capacity() > kKeptBytes) return;
   buffer.clear();
   const std::lock_guard<std::mutex> lock(buffers_mutex_);
   if (buffers_.size() < kKept) buffers_.push_back(std::move(buffer));
@@ -426,28 +439,44 @@ HttpResponse LookupService::solve(eq::Scenario scenario, const HttpRequest& r) c
   const std::vector<SolveQuery> queries = fast ? std::move(*fast) : parse_solve_body(scenario, r.body, &was_array);
   const TableSnapshot snap = tables_.snapshot();  // every query of the body on the same tables
   std::vector<const LoadedTable*> on(queries.size());
+  bool may_go_live = false;
   for (std::size_t i = 0; i < queries.size(); ++i) {
     on[i] = find_table(*snap, queries[i].table);
     if (!on[i]) {
       const std::string field = was_array ? "[" + std::to_string(i) + "].table" : "table";
       return error(404, field + ": no such table " + queries[i].table, field);
     }
+    const bool has_live = on[i]->setup->model.has_value() && pool_ != nullptr;
+    may_go_live = may_go_live || (has_live && (queries[i].live || !queries[i].no_live_fallback));
   }
-  // A large batch is split over the cores; the parts are joined in order, so the answer (and
-  // which failure stops it) is the same as on one thread.
+  // A large table-only batch is split over the cores; the parts are joined in order, so the
+  // answer (and which failure stops it) is the same as on one thread. A batch that may reach
+  // live FE stays on one thread: its parts would compete for the pool's few workers (and its
+  // queue), and live answers depend on the order of the solves on a worker's warm state.
   const std::size_t n = queries.size();
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t parts = n >= kParallelBatch ? std::min<std::size_t>(cores, 8) : 1;
+  const std::size_t parts = n >= kParallelBatch && !may_go_live ? std::min<std::size_t>(cores, 8) : 1;
   std::vector<Part> split(parts);
   for (std::size_t k = 0; k < parts; ++k) {
     split[k].begin = n * k / parts;
     split[k].end = n * (k + 1) / parts;
   }
-  std::vector<std::thread> helpers;
-  for (std::size_t k = 1; k < parts; ++k)
-    helpers.emplace_back([&, k] { solve_part(queries, on, was_array, split[k]); });
-  solve_part(queries, on, was_array, split[0]);
-  for (auto& t : helpers) t.join();
+  {
+    std::vector<std::thread> helpers;
+    // Joined however this block is left (a thread that cannot be started throws).
+    struct JoinAll {
+      std::vector<std::thread>& threads;
+      ~JoinAll() {
+        for (auto& t : threads)
+          if (t.joinable()) t.join();
+      }
+    } join_all{helpers};
+    for (std::size_t k = 1; k < parts; ++k)
+      helpers.emplace_back([&, k] { solve_part(queries, on, was_array, split[k]); });
+    solve_part(queries, on, was_array, split[0]);
+  }
+  for (const Part& p : split)
+    if (p.crashed) std::rethrow_exception(p.crashed);
 
   std::size_t size = 2;
   for (const Part& p : split) size += p.body.size() + 1;

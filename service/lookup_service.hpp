@@ -43,8 +43,11 @@ class LookupService {
   HttpResponse series(const HttpRequest& r) const { return solve(eq::Scenario::series, r); }
   Solved solve_one(const LoadedTable& table, const SolveQuery& q) const;
   Solved solve_live(const LoadedTable& table, const SolveQuery& q, bool whole_live) const;
+  // One part of a batch, any exception kept in the part; solve_queries does the work.
   void solve_part(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on, bool was_array,
                   Part& part) const;
+  void solve_queries(const std::vector<SolveQuery>& queries, const std::vector<const LoadedTable*>& on, bool was_array,
+                     Part& part) const;
 
   struct Route {
     const char* method;
