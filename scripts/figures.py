@@ -339,20 +339,30 @@ def fig8_moments(table, out, fmt):
     fig, ax = new_figure("fig8_moments", 1, 2)
     rows = []
     for k, m in enumerate(MUSCLES):
-        d, mom = table[m], muscle_moments_Nm(table, m)
-        for j, (al, c) in enumerate(zip(d["alpha"], alpha_colours(d["alpha"]))):
-            ax[0, k].plot(table["theta_deg"], mom[:, j], color=c, lw=1, label=f"α={al:g}")
-            rows += [[m, al, t, v] for t, v in zip(table["theta_deg"], mom[:, j])]
+        plot_alpha_curves(ax[0, k], table, m, muscle_moments_Nm(table, m), rows)
         ax[0, k].set(xlabel="elbow angle θ (deg)", ylabel=f"{SYMBOL[m]}·l_{SYMBOL[m]} (N·m)", title=m)
         ax[0, k].legend(ncol=2)
     footer(fig, table)
     return save(fig, "fig8_moments", ["muscle", "alpha", "theta_deg", "moment_Nm"], rows, out, fmt)
 
 
+def per_muscle_force(d, key, scale=1.0):
+    """scale · d[key] / force_N per node; undefined (NaN) where the force is below 1 N."""
+    f = d["force_N"]
+    return np.where(f >= 1.0, scale * d[key] / np.where(f >= 1.0, f, 1.0), np.nan)
+
+
+def plot_alpha_curves(ax, table, m, values, rows):
+    """One curve over θ per α column of muscle m, each also appended to rows as CSV lines."""
+    d = table[m]
+    for j, (al, c) in enumerate(zip(d["alpha"], alpha_colours(d["alpha"]))):
+        ax.plot(table["theta_deg"], values[:, j], color=c, lw=1, label=f"α={al:g}")
+        rows += [[m, al, t, v] for t, v in zip(table["theta_deg"], values[:, j])]
+
+
 def contact_share_percent(d):
     """Contact force as a share of muscle force (%); undefined (NaN) where the force is below 1 N."""
-    f = d["force_N"]
-    return np.where(f >= 1.0, 100.0 * d["contact_force_N"] / np.where(f >= 1.0, f, 1.0), np.nan)
+    return per_muscle_force(d, "contact_force_N", 100.0)
 
 
 def fig9_contact_share(table, out, fmt):
@@ -361,10 +371,7 @@ def fig9_contact_share(table, out, fmt):
     fig, ax = new_figure("fig9_contact_share", 1, 2)
     rows = []
     for k, m in enumerate(MUSCLES):
-        d, share = table[m], contact_share_percent(table[m])
-        for j, (al, c) in enumerate(zip(d["alpha"], alpha_colours(d["alpha"]))):
-            ax[0, k].plot(table["theta_deg"], share[:, j], color=c, lw=1, label=f"α={al:g}")
-            rows += [[m, al, t, v] for t, v in zip(table["theta_deg"], share[:, j])]
+        plot_alpha_curves(ax[0, k], table, m, contact_share_percent(table[m]), rows)
         ax[0, k].set(xlabel="elbow angle θ (deg)", ylabel="contact / muscle force (%)", title=m)
         ax[0, k].legend(ncol=2)
     footer(fig, table)
@@ -373,8 +380,7 @@ def fig9_contact_share(table, out, fmt):
 
 def effective_lever_arm_mm(d):
     """The continuum moment's arm M/F (mm, docs/equilibrium.md); NaN where the force is below 1 N."""
-    f = d["force_N"]
-    return np.where(f >= 1.0, d["hinge_moment_Nmm"] / np.where(f >= 1.0, f, 1.0), np.nan)
+    return per_muscle_force(d, "hinge_moment_Nmm")
 
 
 def effective_lever_arms(table, out, fmt):
@@ -385,10 +391,7 @@ def effective_lever_arms(table, out, fmt):
     la = table["lever_arms"]
     rows = []
     for k, m in enumerate(MUSCLES):
-        d, arm = table[m], effective_lever_arm_mm(table[m])
-        for j, (al, c) in enumerate(zip(d["alpha"], alpha_colours(d["alpha"]))):
-            ax[0, k].plot(table["theta_deg"], arm[:, j], color=c, lw=1, label=f"α={al:g}")
-            rows += [[m, al, t, v] for t, v in zip(table["theta_deg"], arm[:, j])]
+        plot_alpha_curves(ax[0, k], table, m, effective_lever_arm_mm(table[m]), rows)
         ax[0, k].plot(la["theta_deg"], la[f"{m}_mm"], "k--", lw=1.2, label=f"table ({la['source']})")
         ax[0, k].set(xlabel="elbow angle θ (deg)", ylabel="M / F (mm)", title=m)
         ax[0, k].legend(ncol=2)

@@ -102,15 +102,20 @@ def test_fig8_moments_are_force_times_lever_arm(png_out, field_table):
         assert float(r["moment_Nm"]) == pytest.approx(t[m]["force_N"][i, j] * lever / 1000, rel=1e-12)
 
 
+def node_of(t, r):
+    """The table's muscle, θ and α indices, and force at one CSV row of a figure."""
+    m = t[r["muscle"]]
+    i = int(np.flatnonzero(t["theta"] == float(r["theta_deg"]))[0])
+    j = int(np.flatnonzero(m["alpha"] == float(r["alpha"]))[0])
+    return m, i, j, m["force_N"][i, j]
+
+
 def test_effective_lever_arm_is_hinge_moment_over_force(png_out, field_table):
     t = load(field_table)
     rows = read_csv(os.path.join(png_out, "effective_lever_arms.csv"))
     assert len(rows) == 2 * len(t["theta"]) * len(t["biceps"]["alpha"])
     for r in rows[::37]:
-        m = t[r["muscle"]]
-        i = int(np.flatnonzero(t["theta"] == float(r["theta_deg"]))[0])
-        j = int(np.flatnonzero(m["alpha"] == float(r["alpha"]))[0])
-        f = m["force_N"][i, j]
+        m, i, j, f = node_of(t, r)
         if f < 1.0:
             assert r["effective_lever_arm_mm"] == "nan"
         else:
@@ -120,10 +125,7 @@ def test_effective_lever_arm_is_hinge_moment_over_force(png_out, field_table):
 def test_fig9_share_is_contact_over_muscle_force(png_out, field_table):
     t = load(field_table)
     for r in read_csv(os.path.join(png_out, "fig9_contact_share.csv"))[::41]:
-        m = t[r["muscle"]]
-        i = int(np.flatnonzero(t["theta"] == float(r["theta_deg"]))[0])
-        j = int(np.flatnonzero(m["alpha"] == float(r["alpha"]))[0])
-        f = m["force_N"][i, j]
+        m, i, j, f = node_of(t, r)
         if f < 1.0:
             assert r["contact_share_percent"] == "nan"
         else:
