@@ -48,9 +48,7 @@ std::optional<fs::path> search_near_binaries() {
   return std::nullopt;
 }
 
-}  // namespace
-
-std::optional<std::string> find_data_dir() {
+std::optional<std::string> search_data_dir() {
   if (const char* env = std::getenv("ELBOW_DATA_DIR"); env && *env) {
     std::error_code ec;
     if (!fs::is_directory(env, ec)) return std::nullopt;
@@ -67,6 +65,15 @@ std::string resolved(const std::string& dir, const char* name) {
   std::error_code ec;
   const fs::path path = fs::weakly_canonical(fs::path(dir) / name, ec);
   return ec ? (fs::path(dir) / name).string() : path.string();
+}
+
+}  // namespace
+
+// Searched once per process: every command's option defaults ask for it at start-up, and
+// neither the environment variable nor the program's place changes while it runs.
+std::optional<std::string> find_data_dir() {
+  static const std::optional<std::string> found = search_data_dir();
+  return found;
 }
 
 std::string shipped_file_or_empty(const char* name) {
