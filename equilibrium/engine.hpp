@@ -152,20 +152,36 @@ std::vector<Answer> solve_series(const std::vector<SeriesStep>& steps, const Sol
                                  const std::function<Answer(const ForwardQuery&, const SolveOptions&)>& forward,
                                  const std::string& failed_method, const std::string& failed_source);
 
-class Engine {
+// The four scenarios of docs/model.md §7, whatever the forces come from: the table engine
+// (Engine, with or without live fallback) and the whole live solve the table predicts
+// (PredictorCorrector). Front ends hold one of these and never ask which.
+class EquilibriumSolver {
+ public:
+  virtual ~EquilibriumSolver() = default;
+  // Each returns converged = false with a message when the solve fails, and throws
+  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted. An answer is
+  // trusted only if every evaluation of its solve was (start points, iterates, grid scan).
+  virtual Answer forward(const ForwardQuery& q, const SolveOptions& options) const = 0;
+  virtual Answer inverse(const InverseQuery& q, const SolveOptions& options) const = 0;
+  virtual Answer state(const StateQuery& q, const SolveOptions& options) const = 0;
+  // Each step warm-starts at the previous converged θ; stops at the first failed step,
+  // which is returned with converged = false (an untrusted step included: its message says so).
+  virtual std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const = 0;
+  // Throws InputError for continuum on forces without hinge moments (every solve checks this
+  // first; front ends call it before a batch so that no row is solved in vain).
+  virtual void require_moment_data(MomentMode mode) const = 0;
+};
+
+class Engine final : public EquilibriumSolver {
  public:
   explicit Engine(std::shared_ptr<const ForceSource> source);
   static Engine from_table(const std::string& path, std::optional<std::string> expected_model_sha256 = {});
 
-  // Each returns converged = false with a message when the solve fails, and throws
-  // elbow::NotConverged for an untrusted answer unless options.allow_untrusted. An answer is
-  // trusted only if every evaluation of its solve was (start points, iterates, grid scan).
-  Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
-  Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
-  Answer state(const StateQuery& q, const SolveOptions& options) const;
-  // Each step warm-starts at the previous converged θ; stops at the first failed step,
-  // which is returned with converged = false (an untrusted step included: its message says so).
-  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
+  Answer forward(const ForwardQuery& q, const SolveOptions& options) const override;
+  Answer inverse(const InverseQuery& q, const SolveOptions& options) const override;
+  Answer state(const StateQuery& q, const SolveOptions& options) const override;
+  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const override;
+  void require_moment_data(MomentMode mode) const override;
 
   // M and its derivatives at one state (docs/model.md §1, or the continuum balance), for tests and
   // tools. Throws InputError for continuum on a source without hinge moments.
@@ -178,9 +194,6 @@ class Engine {
                      MomentMode mode = MomentMode::lever_arm) const;
 
   const ForceSource& source() const { return *source_; }
-  // Throws InputError for continuum on a source without hinge moments (every solve checks
-  // this first; front ends call it before a batch so that no row is solved in vain).
-  void require_moment_data(MomentMode mode) const;
 
   // Where one solve's forces came from, summed over every evaluation it made.
   struct SourceTally {

@@ -98,4 +98,9 @@ std::vector<Answer> PredictorCorrector::series(const std::vector<SeriesStep>& st
       method_name(Method::secant), kSourceLive);
 }
 
+void PredictorCorrector::require_moment_data(MomentMode mode) const {
+  predictor_->require_moment_data(mode);
+  corrector_->require_moment_data(mode);
+}
+
 }  // namespace elbow::eq

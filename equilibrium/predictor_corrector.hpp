@@ -19,7 +19,7 @@ namespace elbow::eq {
 // between table and live. The paper's 1e-5 (eq. 34) is reachable too, at about one more solve.
 inline constexpr double kLiveTol_Nmm = 1e-3;
 
-class PredictorCorrector {
+class PredictorCorrector final : public EquilibriumSolver {
  public:
   // predictor: a table engine (an untrusted answer still predicts); corrector: an engine whose
   // source evaluates live.
@@ -29,12 +29,14 @@ class PredictorCorrector {
   // the paper's tolerance (free on a table); the live secant stops at options.tol_Nmm and may
   // leave the table's grid (to [10°, 150°] or [0, 1]). Answer::iterations counts the live
   // evaluations, Answer::prediction holds the table's answer, Answer::wall_s both stages.
-  Answer forward(const ForwardQuery& q, const SolveOptions& options) const;
-  Answer inverse(const InverseQuery& q, const SolveOptions& options) const;
-  Answer state(const StateQuery& q, const SolveOptions& options) const;  // one live evaluation (eq. 35)
+  Answer forward(const ForwardQuery& q, const SolveOptions& options) const override;
+  Answer inverse(const InverseQuery& q, const SolveOptions& options) const override;
+  Answer state(const StateQuery& q, const SolveOptions& options) const override;  // one live evaluation (eq. 35)
   // Each step is predicted and started from the previous step's live equilibrium (as
   // Engine::series); stops at the first failed step, returned with converged = false.
-  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const;
+  std::vector<Answer> series(const std::vector<SeriesStep>& steps, const SolveOptions& options) const override;
+  // Both stages need the data: the predictor solves the same balance as the corrector.
+  void require_moment_data(MomentMode mode) const override;
 
   const Engine& predictor() const { return *predictor_; }
   const Engine& corrector() const { return *corrector_; }
