@@ -31,10 +31,15 @@ PointResult point_from(const MuscleState& s, bool fields) {
 
 }  // namespace
 
-int muscle_index(const std::string& name) {
-  for (std::size_t i = 0; i < kMuscleNames.size(); ++i)
-    if (name == kMuscleNames[i]) return static_cast<int>(i);
-  throw InputError("unknown muscle \"" + name + "\" (expected biceps or triceps)");
+MuscleState NodeSolver::solve(MuscleModel& model, Approach, int, std::size_t, double theta_deg, double alpha) const {
+  return model.solve(theta_deg, alpha);
+}
+
+MuscleState NodeSolver::not_reached(const MuscleModel& model) {
+  MuscleState s;
+  s.fibre_stretch.assign(std::size_t(model.mesh().mesh.n_elements()) * fe::n_gauss_points,
+                         std::numeric_limits<float>::quiet_NaN());
+  return s;
 }
 
 Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle, bool contact) {
@@ -64,8 +69,9 @@ bool ColumnSolver::Walker::step(double theta_deg, double alpha, MuscleState& at_
 bool ColumnSolver::Walker::resume() { return model.restart_at(chain, chain_theta, chain_alpha); }
 
 ColumnSolver::ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state,
-                           const Eigen::VectorXd* no_contact_reference)
-    : muscle_(muscle) {
+                           const Eigen::VectorXd* no_contact_reference,
+                           std::shared_ptr<const NodeSolver> node_solver)
+    : muscle_(muscle), node_solver_(node_solver ? std::move(node_solver) : std::make_shared<const NodeSolver>()) {
   const std::string name = kMuscleNames.at(std::size_t(muscle));
   contact_.reset(new Walker{MuscleModel(config, name, true), reference_state, {}, 0.0});
   if (no_contact_reference) free_.reset(new Walker{MuscleModel(config, name, false), *no_contact_reference, {}, 0.0});
@@ -153,12 +159,11 @@ class ColumnSolver::SegmentWalk {
           std::size_t below = j - 1;
           while (below > 0 && h.state[w][below].size() == 0) --below;
           if (h.state[w][below].size() == 0) continue;  // nothing converged below
-          if (owner_.fail_ascent_ && owner_.fail_ascent_(h.column.theta_index, j)) continue;
           // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
           // resumed after some of its columns were emitted holds only the rest, and its ascents
           // must not depend on those the full run made before them.
           if (!walkers_[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha_[below])) continue;
-          keep_if_converged(h, w, j, walkers_[w]->model.solve(h.theta_deg, alpha_[j]));
+          keep_if_converged(h, w, j, solve_node(w, Approach::ascent, h.column.theta_index, j, h.theta_deg));
         }
     }
   }
@@ -173,8 +178,8 @@ class ColumnSolver::SegmentWalk {
       for (std::size_t w = 0; w < walkers_.size(); ++w)
         for (std::size_t j = 0; j < alpha_.size(); ++j) {
           if (h.state[w][j].size() > 0) continue;
-          if ((owner_.fail_cold_ && owner_.fail_cold_(h.column.theta_index, j)) || !walkers_[w]->start()) continue;
-          keep_if_converged(h, w, j, walkers_[w]->model.solve(h.theta_deg, alpha_[j]));
+          if (!walkers_[w]->start()) continue;
+          keep_if_converged(h, w, j, solve_node(w, Approach::cold, h.column.theta_index, j, h.theta_deg));
         }
     }
   }
@@ -194,11 +199,9 @@ class ColumnSolver::SegmentWalk {
     bool descended = false;  // down to the lowest α (else the sweep rows are left to the walk back)
   };
 
-  // A node no approach reached: NaN fibre stretch like any failed solve.
-  MuscleState failed_state() const {
-    MuscleState s;
-    s.fibre_stretch.assign(std::size_t(n_elements_) * fe::n_gauss_points, std::numeric_limits<float>::quiet_NaN());
-    return s;
+  // Node (θ index, α index j) by walker w, from where the walk has put its model.
+  MuscleState solve_node(std::size_t w, Approach approach, int theta_index, std::size_t j, double theta) const {
+    return owner_.node_solver_->solve(walkers_[w]->model, approach, theta_index, j, theta, alpha_[j]);
   }
 
   // Walker 0 (with contact) owns the point; walker 1 fills its no-contact companion.
@@ -258,10 +261,8 @@ class ColumnSolver::SegmentWalk {
         MuscleState s;
         if (!at_chain[w].converged || top)
           s = at_chain[w];
-        else if (owner_.fail_descent_ && owner_.fail_descent_(theta_index, j))
-          s = failed_state();
         else
-          s = walkers_[w]->model.solve(theta, alpha_[j]);
+          s = solve_node(w, Approach::descent, theta_index, j, theta);
         store(c.points[j], w, s);
         if (s.converged) h.state[w][j] = walkers_[w]->model.solver().state();
         h.failed = h.failed || !s.converged;
@@ -272,11 +273,11 @@ class ColumnSolver::SegmentWalk {
   // Solves (θ, α) from a converged state; false, with s untouched, if there is no start. The
   // LU factors of the walk's previous step stay as preconditioner (a factorisation saved per
   // step; the walk's order is fixed, so the numbers still are).
-  static bool from(Walker& w, const Eigen::VectorXd& start, double theta_start, double alpha_start, double theta,
-                   double alpha_to, MuscleState& s) {
+  bool from(std::size_t w, Approach approach, const Eigen::VectorXd& start, double theta_start, double alpha_start,
+            const Held& to, std::size_t j, MuscleState& s) const {
     if (start.size() == 0) return false;
-    w.model.continue_from(start, theta_start, alpha_start);
-    s = w.model.solve(theta, alpha_to);
+    walkers_[w]->model.continue_from(start, theta_start, alpha_start);
+    s = solve_node(w, approach, to.column.theta_index, j, to.theta_deg);
     return true;
   }
 
@@ -291,25 +292,25 @@ class ColumnSolver::SegmentWalk {
     };
     MuscleState s;
     if (j >= n_sweep_ || inner.descended) {  // a failed descent, retried from outward
-      if (from(walker, outer.state[w][j], outer.theta_deg, alpha_[j], inner.theta_deg, alpha_[j], s) && s.converged)
+      if (from(w, Approach::retry_from_outward, outer.state[w][j], outer.theta_deg, alpha_[j], inner, j, s) &&
+          s.converged)
         keep(s);
       return;
     }
-    // The step from outward first (the hook may fail it), then the descent from the nearest
-    // converged node above, as in the forward pass.
-    const bool first_fails = owner_.fail_descent_ && owner_.fail_descent_(inner.column.theta_index, j);
+    // The step from outward first, then the descent from the nearest converged node above, as
+    // in the forward pass.
     bool tried = false;
-    if (!first_fails && from(walker, outer.state[w][j], outer.theta_deg, alpha_[j], inner.theta_deg, alpha_[j], s)) {
+    if (from(w, Approach::step_in_theta, outer.state[w][j], outer.theta_deg, alpha_[j], inner, j, s)) {
       tried = true;
       if (keep(s)) return;
     }
     std::size_t above = j + 1;
     while (above + 1 < alpha_.size() && inner.state[w][above].size() == 0) ++above;
-    if (from(walker, inner.state[w][above], inner.theta_deg, alpha_[above], inner.theta_deg, alpha_[j], s)) {
+    if (from(w, Approach::descent_in_walk_back, inner.state[w][above], inner.theta_deg, alpha_[above], inner, j, s)) {
       tried = true;
       keep(s);
     }
-    if (!tried) store(p, w, failed_state());  // no start at all: reported as not converged
+    if (!tried) store(p, w, NodeSolver::not_reached(walker.model));  // no start at all: not converged
   }
 
   ColumnSolver& owner_;

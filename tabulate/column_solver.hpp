@@ -28,8 +28,6 @@
 
 namespace elbow::model {
 
-int muscle_index(const std::string& name);  // throws InputError for other names
-
 // What a column solve produces besides forces.
 struct ColumnOutputs {
   bool fields = false;             // fibre stretch of the contact solve at every Gauss point
@@ -43,6 +41,30 @@ struct ColumnOutputs {
 inline constexpr double kSweepAlphaMax = 0.1;
 
 
+// How a segment walk approaches a node that is not a chain node (docs/tabulate.md, "How the
+// work is ordered"), in the order the stages try them.
+enum class Approach {
+  descent,             // forward pass: down the column from the chain state at the highest α
+  step_in_theta,       // walk back, lowest rows: from the node one θ step outward, same α
+  descent_in_walk_back,  // walk back, lowest rows: from the nearest converged node above
+  retry_from_outward,  // walk back: a failed descent retried from the node outward, same α
+  ascent,              // from the nearest converged node below in the column
+  cold,                // from the reference state, θ and α together
+};
+
+// Solves one node once the walk has put the model at the approach's start. The tabulator's is
+// the model's own Newton solve. A test substitutes one that fails chosen approaches without
+// solving, as a fold would, so that the fallbacks and retries can be checked on a coarse
+// model whose nodes all converge.
+class NodeSolver {
+ public:
+  virtual ~NodeSolver() = default;
+  virtual MuscleState solve(MuscleModel& model, Approach approach, int theta_index, std::size_t alpha_index,
+                            double theta_deg, double alpha) const;
+  // A node no approach reached: not converged, NaN fibre stretch like any failed solve.
+  static MuscleState not_reached(const MuscleModel& model);
+};
+
 // The converged reference state of a muscle (with or without contact), solved once per
 // process and copied to every column.
 Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::string& muscle, bool contact = true);
@@ -52,8 +74,10 @@ Eigen::VectorXd solve_reference_state(const ModelConfig& config, const std::stri
 // also owns a model without contact that walks the same chain in lockstep.
 class ColumnSolver {
  public:
+  // node_solver: null for the model's own solve (NodeSolver).
   ColumnSolver(const ModelConfig& config, int muscle, const Eigen::VectorXd& reference_state,
-               const Eigen::VectorXd* no_contact_reference = nullptr);
+               const Eigen::VectorXd* no_contact_reference = nullptr,
+               std::shared_ptr<const NodeSolver> node_solver = nullptr);
 
   using Emit = std::function<void(ColumnResult)>;
   // Walks the chain through theta_axis[theta_indices[k]] (in this order, away from θ₀) and
@@ -73,16 +97,6 @@ class ColumnSolver {
   void solve_segment(const std::vector<int>& theta_indices, const std::vector<double>& theta_axis,
                      const std::vector<bool>& wanted, const std::vector<double>& alpha, const ColumnOutputs& out,
                      const Emit& emit, int outer_index = -1);
-  // Testing only: the first approach to the nodes the plan names (θ index, α index; never the
-  // chain node at the highest α), the α descent or, at the lowest rows, the step from node
-  // k + 1, reports failure without solving, as a fold would, so that the fallbacks and retries
-  // can be checked on a coarse model whose nodes all converge.
-  using FailurePlan = std::function<bool(int theta_index, std::size_t alpha_index)>;
-  void fail_descents_for_testing(FailurePlan plan) { fail_descent_ = std::move(plan); }
-  // Testing only: the last-resort cold solve of the nodes the plan names reports failure.
-  void fail_cold_solves_for_testing(FailurePlan plan) { fail_cold_ = std::move(plan); }
-  // The ascents from the converged node below (after the walk back) at these nodes fail.
-  void fail_ascents_for_testing(FailurePlan plan) { fail_ascent_ = std::move(plan); }
   // One column from the reference state: a segment of one node.
   ColumnResult solve(int theta_index, double theta_deg, const std::vector<double>& alpha, bool fields);
 
@@ -100,7 +114,7 @@ class ColumnSolver {
   class SegmentWalk;  // one solve_segment call: its state and stages (column_solver.cpp)
   int muscle_;
   std::unique_ptr<Walker> contact_, free_;  // free_: without contact, may be null
-  FailurePlan fail_descent_, fail_cold_, fail_ascent_;
+  std::shared_ptr<const NodeSolver> node_solver_;
 };
 
 }  // namespace elbow::model

@@ -378,6 +378,23 @@ TEST_F(Tabulator, PointThatFailsAfterCutbacksIsStoredAsNotConverged) {
 // beyond the segment, or at the end of the grid ascends from the converged node below it, or
 // else stays not converged; and a segment resumed after its first column repeats the run
 // exactly.
+// The model's own solve, except that the named approaches to the named nodes (θ index, α
+// index) fail without solving, as a fold would.
+class FoldingNodeSolver final : public NodeSolver {
+ public:
+  FoldingNodeSolver(std::set<std::pair<int, std::size_t>> nodes, std::set<Approach> approaches)
+      : nodes_(std::move(nodes)), approaches_(std::move(approaches)) {}
+  MuscleState solve(MuscleModel& model, Approach approach, int theta_index, std::size_t alpha_index,
+                    double theta_deg, double alpha) const override {
+    if (approaches_.count(approach) > 0 && nodes_.count({theta_index, alpha_index}) > 0) return not_reached(model);
+    return NodeSolver::solve(model, approach, theta_index, alpha_index, theta_deg, alpha);
+  }
+
+ private:
+  std::set<std::pair<int, std::size_t>> nodes_;
+  std::set<Approach> approaches_;
+};
+
 TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   const LoadedModel model = load_model_config(model_);
   const Eigen::VectorXd reference = solve_reference_state(model.config, "triceps");
@@ -387,13 +404,11 @@ TEST_F(Tabulator, LowRowsAreWalkedBackAndFailedNodesRetriedAndResumeTheSame) {
   // as well.
   const auto run = [&](const std::set<std::pair<int, std::size_t>>& failing, const std::vector<bool>& wanted,
                        int outer_index = -1, bool cold_too = true, bool ascent_too = true) {
-    ColumnSolver solver(model.config, 1, reference);
-    if (!failing.empty()) {
-      const ColumnSolver::FailurePlan plan = [&](int i, std::size_t j) { return failing.count({i, j}) > 0; };
-      solver.fail_descents_for_testing(plan);
-      if (cold_too) solver.fail_cold_solves_for_testing(plan);
-      if (ascent_too) solver.fail_ascents_for_testing(plan);
-    }
+    std::set<Approach> failing_approaches{Approach::descent, Approach::step_in_theta};
+    if (cold_too) failing_approaches.insert(Approach::cold);
+    if (ascent_too) failing_approaches.insert(Approach::ascent);
+    ColumnSolver solver(model.config, 1, reference, nullptr,
+                        std::make_shared<FoldingNodeSolver>(failing, failing_approaches));
     std::vector<ColumnResult> out;
     ColumnOutputs o;
     o.fields = true;
