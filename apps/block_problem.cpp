@@ -4,12 +4,13 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 
 namespace elbow::app {
 
 BlockResult solve_block(const std::string& muscle, double stretch, double alpha, const std::array<int, 3>& cells) {
-  if (muscle != "biceps" && muscle != "triceps") throw InputError("--muscle must be biceps or triceps, got '" + muscle + "'");
+  const bool biceps = muscle_index(muscle, "--muscle") == 0;
   if (!std::isfinite(stretch) || stretch < 0.5 || stretch > 2.0) {
     std::ostringstream os;
     os.precision(17);
@@ -18,7 +19,7 @@ BlockResult solve_block(const std::string& muscle, double stretch, double alpha,
   }
   for (int c : cells)
     if (c < 1 || c > 16) throw InputError("--cells entries must be integers in [1, 16]");
-  const fe::MuscleParams params = muscle == "biceps" ? fe::MuscleParams::biceps() : fe::MuscleParams::triceps();
+  const fe::MuscleParams params = biceps ? fe::MuscleParams::biceps() : fe::MuscleParams::triceps();
   const fe::MuscleLaw target(params, alpha);  // validates alpha
 
   BlockResult r;

@@ -17,6 +17,7 @@
 #include "common/data_files.hpp"
 #include "equilibrium/output_file.hpp"
 #include "equilibrium/paper_import.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 #include "model/calibration.hpp"
 #include "model/lever_arm_fit.hpp"
@@ -189,6 +190,118 @@ void print_comparison(const std::string& muscle, const model::Comparison& c) {
                 c.mean_stretch_muscle, c.mean_stretch_all);
 }
 
+// The option rules a parse cannot express; fills the defaults of --model and --paper.
+void check_calibrate_options(CalibrateOptions& opt, bool reference_weight_given) {
+  if (!opt.table.empty() && !opt.check) throw InputError("--table needs --check");
+  for (const auto& m : opt.muscles) muscle_index(m, "--muscles:");
+  if (opt.max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
+  if (opt.global_evaluations < 0) throw InputError("--global-evaluations must be at least 0");
+  if (!(opt.reference_weight >= 0.0) || !std::isfinite(opt.reference_weight))
+    throw InputError("--reference-weight must be a finite number >= 0");
+  if (reference_weight_given && (opt.check || opt.lever_arms))
+    throw InputError("--reference-weight applies to the force fit only, not to --check or --lever-arms");
+  if ((opt.cylinder_only || opt.starts != model::LeverArmFitOptions{}.starts) && !opt.lever_arms)
+    throw InputError("--cylinder-only and --starts need --lever-arms");
+  if (opt.lever_arms && (opt.check || !opt.table.empty())) throw InputError("--lever-arms cannot be combined with --check");
+  if (opt.starts < 1) throw InputError("--starts must be at least 1");
+  if (opt.model.empty()) opt.model = model::default_model_path();
+  if (opt.paper.empty()) opt.paper = shipped_file(kPaperTablesFile);
+}
+
+// --lever-arms: the model is read without the lines of action being refitted (the fit does not
+// use them), so a path the model checks reject can be refitted; the write-back starts from the
+// file's own text.
+void run_lever_arm_fit(const CalibrateOptions& opt) {
+  const std::string text = model::read_model_file(opt.model);
+  std::string stripped = text;
+  for (const auto& m : opt.muscles) stripped = model::remove_line_of_action(stripped, m);
+  model::LoadedModel loaded = model::parse_model_config(stripped, opt.model);
+  loaded.text = text;
+  fit_lever_arms(opt, loaded);
+}
+
+// --check: the §8 figures of the model (solved here) or of a table, per muscle.
+void run_check(const CalibrateOptions& opt, const model::LoadedModel& loaded, const eq::ForceTable& paper) {
+  const std::size_t n = opt.muscles.size();
+  const std::vector<double> theta = model::parse_axis(opt.check_theta, "theta");
+  const std::vector<double> alpha = model::parse_axis(opt.check_alpha, "alpha");
+  for (double t : theta)
+    for (double a : alpha) model::check_state_input(t, a);
+  std::vector<model::Comparison> results(n);
+  if (!opt.table.empty()) {
+    const eq::ForceTable table = eq::read_table(opt.table);
+    if (table.model_sha256 != loaded.sha256)
+      std::fprintf(stderr, "calibrate: note: %s was tabulated from another model than %s (model_sha256 differs)\n",
+                   opt.table.c_str(), opt.model.c_str());
+    for (std::size_t i = 0; i < n; ++i)
+      results[i] = model::compare_table_with_paper(table, opt.muscles[i], paper, theta, alpha);
+  } else {
+    run_per_muscle(n, [&](std::size_t i) {
+      results[i] = model::compare_with_paper(loaded.config, opt.muscles[i], paper, theta, alpha);
+    });
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (opt.json) out[opt.muscles[i]] = comparison_json(results[i]);
+    else print_comparison(opt.muscles[i], results[i]);
+  }
+  if (opt.json) std::printf("%s\n", out.dump(2).c_str());
+}
+
+nlohmann::json fit_json(const model::CalibrationResult& r, const model::CalibrationOptions& co) {
+  nlohmann::json j = {{"stress_free_angle_deg", r.best.stress_free_angle_deg},
+                      {"fibre_slack", r.best.fibre_slack}, {"connective_tissue_share", r.best.connective_share},
+                      {"section_scale", r.best.section_scale},
+                      {"tendon_scale", r.best.tendon_scale},
+                      {"tendon_section_scale", r.best.tendon_section_scale}, {"objective", r.objective},
+                      {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
+                      {"reference_weight", co.reference_weight},
+                      {"fit", comparison_json(r.fit)}};
+  if (!r.reference.points.empty()) j["reference"] = reference_json(r.reference.points[0]);
+  return j;
+}
+
+void print_fit(const std::string& muscle, const model::CalibrationResult& r) {
+  std::printf("%s: theta_s %.3f deg, fibre slack %.4f, connective share %.4f, section scale %.4f, tendon scale "
+              "%.4f, tendon section scale %.4f; objective %.4g after %d evaluations (%s)\n",
+              muscle.c_str(), r.best.stress_free_angle_deg, r.best.fibre_slack, r.best.connective_share,
+              r.best.section_scale, r.best.tendon_scale,
+              r.best.tendon_section_scale, r.objective, r.n_evaluations, r.status.c_str());
+  print_comparison(muscle, r.fit);
+  if (!r.reference.points.empty()) {
+    const model::ComparisonPoint& p = r.reference.points[0];
+    std::printf("  reference state (theta %g deg, alpha %g): model %.1f N, paper %.1f N (%+.1f %%)\n", p.theta_deg,
+                p.alpha, p.model_N, p.paper_N, 100 * p.relative_error());
+  }
+}
+
+// The force fit of docs/calibration.md, every muscle at once; --write puts the values into
+// the model file once the rewritten text has passed the model checks.
+void run_force_fit(const CalibrateOptions& opt, const model::LoadedModel& loaded, const eq::ForceTable& paper) {
+  const std::size_t n = opt.muscles.size();
+  model::CalibrationOptions co;
+  co.max_evaluations = opt.max_evaluations;
+  co.global_evaluations = opt.global_evaluations;
+  co.contact = !opt.no_contact;
+  co.reference_weight = opt.reference_weight;
+  std::vector<model::CalibrationResult> results(n);
+  run_per_muscle(n, [&](std::size_t i) { results[i] = model::calibrate_muscle(loaded.config, opt.muscles[i], paper, co); });
+  std::string text = loaded.text;
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t i = 0; i < n; ++i) {
+    const model::MuscleConfig calibrated = model::apply_knobs(loaded.config.muscle(opt.muscles[i]), results[i].best);
+    text = model::write_knobs_into(text, opt.muscles[i], calibrated);
+    if (opt.json) out[opt.muscles[i]] = fit_json(results[i], co);
+    else print_fit(opt.muscles[i], results[i]);
+  }
+  model::parse_model_config(text, opt.model);  // the rewritten file must still be a valid model
+  if (opt.write) {
+    replace_model_file(opt.model, text);
+    if (!opt.json) std::printf("wrote the calibrated values into %s\n", opt.model.c_str());
+  }
+  if (opt.json) std::printf("%s\n", out.dump(2).c_str());
+}
+
 }  // namespace
 
 void register_calibrate_command(CLI::App& app) {
@@ -221,102 +334,12 @@ void register_calibrate_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt, max_eval, ref_weight] {
     opt->max_evaluations_given = max_eval->count() > 0;
-    if (!opt->table.empty() && !opt->check) throw InputError("--table needs --check");
-    for (const auto& m : opt->muscles)
-      if (m != "biceps" && m != "triceps") throw InputError("--muscles: unknown muscle '" + m + "'");
-    if (opt->max_evaluations < 1) throw InputError("--max-evaluations must be at least 1");
-    if (opt->global_evaluations < 0) throw InputError("--global-evaluations must be at least 0");
-    if (!(opt->reference_weight >= 0.0) || !std::isfinite(opt->reference_weight))
-      throw InputError("--reference-weight must be a finite number >= 0");
-    if (ref_weight->count() > 0 && (opt->check || opt->lever_arms))
-      throw InputError("--reference-weight applies to the force fit only, not to --check or --lever-arms");
-    if ((opt->cylinder_only || opt->starts != model::LeverArmFitOptions{}.starts) && !opt->lever_arms)
-      throw InputError("--cylinder-only and --starts need --lever-arms");
-    if (opt->lever_arms && (opt->check || !opt->table.empty())) throw InputError("--lever-arms cannot be combined with --check");
-    if (opt->starts < 1) throw InputError("--starts must be at least 1");
-    if (opt->model.empty()) opt->model = model::default_model_path();
-    if (opt->paper.empty()) opt->paper = shipped_file(kPaperTablesFile);
-    if (opt->lever_arms) {
-      // Read without the lines of action being refitted (the fit does not use them): a path the
-      // model checks reject can be refitted; the write-back starts from the file's own text.
-      const std::string text = model::read_model_file(opt->model);
-      std::string stripped = text;
-      for (const auto& m : opt->muscles) stripped = model::remove_line_of_action(stripped, m);
-      model::LoadedModel loaded = model::parse_model_config(stripped, opt->model);
-      loaded.text = text;
-      return fit_lever_arms(*opt, loaded);
-    }
+    check_calibrate_options(*opt, ref_weight->count() > 0);
+    if (opt->lever_arms) return run_lever_arm_fit(*opt);
     const model::LoadedModel loaded = model::load_model_config(opt->model);
     const eq::ForceTable paper = eq::import_paper_csv(opt->paper);
-    const std::size_t n = opt->muscles.size();
-    nlohmann::json out = nlohmann::json::object();
-    if (opt->check) {
-      const std::vector<double> theta = model::parse_axis(opt->check_theta, "theta");
-      const std::vector<double> alpha = model::parse_axis(opt->check_alpha, "alpha");
-      for (double t : theta)
-        for (double a : alpha) model::check_state_input(t, a);
-      std::vector<model::Comparison> results(n);
-      if (!opt->table.empty()) {
-        const eq::ForceTable table = eq::read_table(opt->table);
-        if (table.model_sha256 != loaded.sha256)
-          std::fprintf(stderr, "calibrate: note: %s was tabulated from another model than %s (model_sha256 differs)\n",
-                       opt->table.c_str(), opt->model.c_str());
-        for (std::size_t i = 0; i < n; ++i)
-          results[i] = model::compare_table_with_paper(table, opt->muscles[i], paper, theta, alpha);
-      } else {
-        run_per_muscle(n, [&](std::size_t i) {
-          results[i] = model::compare_with_paper(loaded.config, opt->muscles[i], paper, theta, alpha);
-        });
-      }
-      for (std::size_t i = 0; i < n; ++i) {
-        if (opt->json) out[opt->muscles[i]] = comparison_json(results[i]);
-        else print_comparison(opt->muscles[i], results[i]);
-      }
-      if (opt->json) std::printf("%s\n", out.dump(2).c_str());
-      return;
-    }
-    model::CalibrationOptions co;
-    co.max_evaluations = opt->max_evaluations;
-    co.global_evaluations = opt->global_evaluations;
-    co.contact = !opt->no_contact;
-    co.reference_weight = opt->reference_weight;
-    std::vector<model::CalibrationResult> results(n);
-    run_per_muscle(n, [&](std::size_t i) { results[i] = model::calibrate_muscle(loaded.config, opt->muscles[i], paper, co); });
-    std::string text = loaded.text;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto& r = results[i];
-      const model::MuscleConfig calibrated = model::apply_knobs(loaded.config.muscle(opt->muscles[i]), r.best);
-      text = model::write_knobs_into(text, opt->muscles[i], calibrated);
-      if (opt->json) {
-        out[opt->muscles[i]] = {{"stress_free_angle_deg", r.best.stress_free_angle_deg},
-                                {"fibre_slack", r.best.fibre_slack}, {"connective_tissue_share", r.best.connective_share},
-                                {"section_scale", r.best.section_scale},
-                                {"tendon_scale", r.best.tendon_scale},
-                                {"tendon_section_scale", r.best.tendon_section_scale}, {"objective", r.objective},
-                                {"evaluations", r.n_evaluations}, {"nlopt_status", r.status},
-                                {"reference_weight", co.reference_weight},
-                                {"fit", comparison_json(r.fit)}};
-        if (!r.reference.points.empty()) out[opt->muscles[i]]["reference"] = reference_json(r.reference.points[0]);
-      } else {
-        std::printf("%s: theta_s %.3f deg, fibre slack %.4f, connective share %.4f, section scale %.4f, tendon scale "
-                    "%.4f, tendon section scale %.4f; objective %.4g after %d evaluations (%s)\n",
-                    opt->muscles[i].c_str(), r.best.stress_free_angle_deg, r.best.fibre_slack, r.best.connective_share,
-                    r.best.section_scale, r.best.tendon_scale,
-                    r.best.tendon_section_scale, r.objective, r.n_evaluations, r.status.c_str());
-        print_comparison(opt->muscles[i], r.fit);
-        if (!r.reference.points.empty()) {
-          const model::ComparisonPoint& p = r.reference.points[0];
-          std::printf("  reference state (theta %g deg, alpha %g): model %.1f N, paper %.1f N (%+.1f %%)\n", p.theta_deg,
-                      p.alpha, p.model_N, p.paper_N, 100 * p.relative_error());
-        }
-      }
-    }
-    model::parse_model_config(text, opt->model);  // the rewritten file must still be a valid model
-    if (opt->write) {
-      replace_model_file(opt->model, text);
-      if (!opt->json) std::printf("wrote the calibrated values into %s\n", opt->model.c_str());
-    }
-    if (opt->json) std::printf("%s\n", out.dump(2).c_str());
+    if (opt->check) return run_check(*opt, loaded, paper);
+    run_force_fit(*opt, loaded, paper);
   });
 }
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 #include "fe_core/material.hpp"
 
@@ -97,14 +98,8 @@ nlohmann::json to_json(const fe::UniaxialStress& u, const std::string& muscle, d
 }
 
 void run_material(const MaterialOptions& o) {
-  fe::MuscleParams params;
-  if (o.muscle == "biceps") {
-    params = fe::MuscleParams::biceps();
-  } else if (o.muscle == "triceps") {
-    params = fe::MuscleParams::triceps();
-  } else {
-    throw elbow::InputError("--muscle: must be 'biceps' or 'triceps' (got '" + o.muscle + "')");
-  }
+  const fe::MuscleParams params =
+      elbow::muscle_index(o.muscle, "--muscle") == 0 ? fe::MuscleParams::biceps() : fe::MuscleParams::triceps();
   fe::TissuePoint point;
   point.gamma_M = parse_unit_interval(o.gamma_m, "--gamma-m");
   const double gst = parse_number(o.gamma_st, "--gamma-st");

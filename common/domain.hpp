@@ -5,6 +5,9 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <string_view>
+
+#include "common/errors.hpp"
 
 namespace elbow {
 
@@ -14,6 +17,15 @@ inline constexpr double kAlphaMin = 0.0;
 inline constexpr double kAlphaMax = 1.0;
 
 inline constexpr std::array<const char*, 2> kMuscleNames{"biceps", "triceps"};
+
+// The index into kMuscleNames of a muscle's name, the one parser of muscle names. Throws
+// InputError("<what> \"<name>\" is not biceps or triceps") for any other name.
+inline int muscle_index(std::string_view name, std::string_view what = "muscle") {
+  for (std::size_t i = 0; i < kMuscleNames.size(); ++i)
+    if (name == kMuscleNames[i]) return static_cast<int>(i);
+  throw InputError(std::string(what) + " \"" + std::string(name) + "\" is not " + kMuscleNames[0] + " or " +
+                   kMuscleNames[1]);
+}
 
 // "[10, 150]": the θ range as messages print it.
 inline std::string theta_range_text() {

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "equilibrium/root_solvers.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 
 namespace elbow::eq {
@@ -199,13 +200,10 @@ std::string scenario_name(Scenario s) {
   return "?";
 }
 
-Muscle parse_muscle(const std::string& name) {
-  if (name == "biceps") return Muscle::biceps;
-  if (name == "triceps") return Muscle::triceps;
-  throw InputError("muscle \"" + name + "\" is not biceps or triceps");
-}
+// Muscle's enumerators follow kMuscleNames.
+Muscle parse_muscle(const std::string& name) { return static_cast<Muscle>(muscle_index(name)); }
 
-std::string muscle_name(Muscle m) { return m == Muscle::biceps ? "biceps" : "triceps"; }
+std::string muscle_name(Muscle m) { return kMuscleNames[static_cast<std::size_t>(m)]; }
 
 Engine::Engine(std::shared_ptr<const ForceSource> source) : source_(std::move(source)) {}
 

@@ -13,6 +13,7 @@
 #include "common/csv_table.hpp"
 #include "equilibrium/lever_arms.hpp"
 #include "common/sha256.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 
 namespace elbow::eq {
@@ -46,9 +47,8 @@ ForceTable import_paper_csv(const std::string& csv_path) {
   std::set<double> thetas, alpha_b, alpha_t;
   for (std::size_t r = 0; r < csv.size(); ++r) {
     const std::string m(csv.text(r, c_muscle));
-    if (m != "biceps" && m != "triceps")
-      throw InputError(csv_path + ": row " + std::to_string(r + 1) + ": muscle \"" + m + "\" is not biceps or triceps");
-    Row row{m == "biceps", csv.number(r, c_alpha), csv.number(r, c_theta), std::abs(csv.number(r, c_force))};
+    const int muscle = muscle_index(m, csv_path + ": row " + std::to_string(r + 1) + ": muscle");
+    Row row{muscle == 0, csv.number(r, c_alpha), csv.number(r, c_theta), std::abs(csv.number(r, c_force))};
     if (!std::isfinite(row.force) || !std::isfinite(row.alpha) || !std::isfinite(row.theta))
       throw InputError(csv_path + ": row " + std::to_string(r + 1) + " has a non-finite value");
     thetas.insert(row.theta);

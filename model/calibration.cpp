@@ -11,6 +11,7 @@
 
 #include "equilibrium/bicubic.hpp"
 #include "common/nlopt_minimizer.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 #include "model/muscle_model.hpp"
 
@@ -18,16 +19,16 @@ namespace elbow::model {
 namespace {
 
 // docs/model.md §8: the paper's mean fibre stretch at θ₀, α = 0.
-double paper_mean_stretch(const std::string& muscle) { return muscle == "biceps" ? 1.146 : 1.071; }
+double paper_mean_stretch(const std::string& muscle) { return muscle_index(muscle) == 0 ? 1.146 : 1.071; }
 
 const eq::MuscleTable& paper_muscle(const eq::ForceTable& t, const std::string& muscle) {
-  return muscle == "biceps" ? t.biceps : t.triceps;
+  return muscle_index(muscle) == 0 ? t.biceps : t.triceps;
 }
 
 }  // namespace
 
 ReferenceState paper_reference_state(const std::string& muscle) {
-  return muscle == "biceps" ? ReferenceState{70.0, 0.8858} : ReferenceState{70.0, 0.29};  // docs/model.md §8
+  return muscle_index(muscle) == 0 ? ReferenceState{70.0, 0.8858} : ReferenceState{70.0, 0.29};  // docs/model.md §8
 }
 
 double calibration_objective(const Comparison& grid, const Comparison& reference, double target_stretch,
@@ -57,7 +58,7 @@ MuscleKnobs knobs_of(const MuscleConfig& m) {
 std::pair<MuscleKnobs, MuscleKnobs> knob_bounds(const std::string& muscle) {
   // θ_s within 15° of the shortest length (docs/model.md §4): full flexion for the biceps, full
   // extension for the triceps.
-  const bool biceps = muscle == "biceps";
+  const bool biceps = muscle_index(muscle) == 0;
   const double theta_lo = biceps ? kThetaMax_deg - 15.0 : kThetaMin_deg;
   const double theta_hi = biceps ? kThetaMax_deg : kThetaMin_deg + 15.0;
   return {{theta_lo, 0.8, 0.0, 0.4, 0.2, 0.25}, {theta_hi, 1.0, 0.8, 3.0, 2.5, 2.0}};
@@ -294,7 +295,7 @@ CalibrationResult calibrate_muscle(const ModelConfig& config, const std::string&
   const Objective objective = [&](const std::vector<double>& x) {
     ModelConfig trial = config;
     const MuscleKnobs k = to_knobs(x);
-    (muscle == "biceps" ? trial.biceps : trial.triceps) = apply_knobs(base, k);
+    (muscle_index(muscle) == 0 ? trial.biceps : trial.triceps) = apply_knobs(base, k);
     Comparison c, ref;
     try {
       c = compare_with_paper(trial, muscle, paper, options.theta_deg, options.alpha, options.contact);

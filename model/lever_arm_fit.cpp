@@ -8,6 +8,7 @@
 
 #include "equilibrium/lever_arms.hpp"
 #include "common/nlopt_minimizer.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 #include "model/attachment_lever_arms.hpp"
 
@@ -46,21 +47,17 @@ struct Parametrisation {
 
 double paper_lever_arm_mm(const std::string& muscle, double theta_deg) {
   const eq::LeverArmSample s = eq::LeverArms::paper_polynomial().evaluate(theta_deg);
-  if (muscle == "biceps") return s.biceps_mm;
-  if (muscle == "triceps") return s.triceps_mm;
-  throw InputError("muscle must be biceps or triceps, got '" + muscle + "'");
+  return muscle_index(muscle) == 0 ? s.biceps_mm : s.triceps_mm;
 }
 
 LeverArmFitBounds bounds_for(const std::string& muscle) {
   LeverArmFitBounds b;
-  if (muscle == "biceps") {
+  if (muscle_index(muscle) == 0) {
     b.humerus_y_lo = 10.0;  // outside the humeral shaft (radius 9.5 mm)
     b.forearm_across_lo = 0.0;
-  } else if (muscle == "triceps") {
+  } else {
     b.humerus_y_hi = -10.0;
     b.forearm_across_hi = 0.0;
-  } else {
-    throw InputError("muscle must be biceps or triceps, got '" + muscle + "'");
   }
   return b;
 }

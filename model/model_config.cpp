@@ -13,6 +13,7 @@
 #include "common/data_files.hpp"
 #include "common/sha256.hpp"
 #include "equilibrium/table_file.hpp"
+#include "common/domain.hpp"
 #include "common/errors.hpp"
 
 namespace elbow::model {
@@ -263,9 +264,7 @@ MuscleConfig read_muscle(const toml::table& root, const std::string& name, const
 }  // namespace
 
 const MuscleConfig& ModelConfig::muscle(const std::string& name) const {
-  if (name == "biceps") return biceps;
-  if (name == "triceps") return triceps;
-  throw InputError("muscle must be biceps or triceps, got '" + name + "'");
+  return muscle_index(name) == 0 ? biceps : triceps;
 }
 
 std::vector<double> zone_segments(const MuscleGeometry& g) {
