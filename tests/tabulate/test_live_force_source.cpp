@@ -253,7 +253,7 @@ TEST(LiveForceSource, FailedLiveSolveIsAnErrorNeverData) {
   EXPECT_THROW(engine.state({kTheta, kAlphaB, kAlphaT}, {}), NotConverged);
 }
 
-// Issue 5 "--live": the table's answer predicts, live FE corrects. On the table's own model
+// `--live`: the table's answer predicts, live FE corrects. On the table's own model
 // the live root is within 0.05° of the table's (2.5° × 0.1 grid) after at most 3 live
 // evaluations, and |M| <= 1e-3 N·mm holds for direct FE solves at the answer.
 TEST(LiveEquilibrium, AgreesWithTheTableInAtMostThreeLiveEvaluations) {
