@@ -13,9 +13,11 @@
 #include <cstring>
 #include <functional>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 
 #include "equilibrium/isolated_call.hpp"
+#include "equilibrium/node_fields.hpp"
 #include "equilibrium/output_file.hpp"
 #include "common/errors.hpp"
 
@@ -48,26 +50,18 @@ void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
   throw InputError(label + ": " + problem);
 }
 
-// The optional float64 [n_theta, n_alpha] fields of docs/model.md §9: the one list the reader, the
-// writer and the validator walk.
-struct RealField {
-  const char* name;
-  RowMatrixXd MuscleTable::*member;
-};
-constexpr RealField kOptionalRealFields[] = {
-    {"contact_force_N", &MuscleTable::contact_force_N},
-    {"contact_normal_integral_N", &MuscleTable::contact_normal_integral_N},
-    {"hinge_moment_Nmm", &MuscleTable::hinge_moment_Nmm},
-    {"residual_norm", &MuscleTable::residual_norm},
-    {"force_no_contact_N", &MuscleTable::force_no_contact_N},
-};
+// Node datasets with Presence::required come first wherever a muscle group is read, written or
+// checked, so a table that lacks force_N is told so before anything about its optional datasets.
+template <typename Visit>
+void for_each_node_field_required_first(Visit&& visit) {
+  for (Presence presence : {Presence::required, Presence::optional})
+    for_each_node_field([&](const auto& f) {
+      if (f.presence == presence) visit(f);
+    });
+}
 
-struct FibreField {
-  const char* name;
-  std::vector<float> MuscleTable::*member;
-};
-constexpr FibreField kFibreFields[] = {{"fibre_stretch", &MuscleTable::fibre_stretch},
-                                       {"fibre_stretch_no_contact", &MuscleTable::fibre_stretch_no_contact}};
+template <typename Field>
+using ScalarOf = typename Field::Table::Scalar;
 
 // The string attributes, in the order they are checked; index 0 is the schema.
 struct StringAttr {
@@ -121,35 +115,52 @@ void check_forces(const RowMatrixXd& force, const RowMatrixXu8& converged, const
     }
 }
 
+// A solve's converged flags (its Role::converged field), which qualify its forces.
+struct Flags {
+  const char* name;
+  const RowMatrixXu8* values;
+};
+Flags flags_of(const MuscleTable& m, Solve solve) {
+  Flags out{"", nullptr};
+  for_each_node_field([&](const auto& f) {
+    if constexpr (std::is_same_v<ScalarOf<std::decay_t<decltype(f)>>, std::uint8_t>)
+      if (f.role == Role::converged && f.solve == solve) out = {f.name, &(m.*f.table)};
+  });
+  return out;
+}
+
+template <typename Field>
+void check_node_shape(const Field& f, const MuscleTable& m, std::size_t n_theta, std::size_t n_alpha,
+                      const std::string& label, const std::string& g) {
+  const auto& v = m.*f.table;
+  if (f.presence == Presence::optional && v.size() == 0) return;
+  if (f.width == 1) return check_shape(v.rows(), v.cols(), n_theta, n_alpha, label, g + f.name);
+  if (static_cast<std::size_t>(v.rows()) != n_theta * n_alpha || v.cols() != f.width)
+    fail(label, g + f.name + " does not have shape " + shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)) +
+                    "x" + std::to_string(f.width));
+}
+
+// A force comes with its solve's flags, and is a real magnitude wherever they are 1.
+template <typename Field>
+void check_node_force(const Field& f, const MuscleTable& m, const std::string& label, const std::string& g) {
+  if constexpr (std::is_same_v<ScalarOf<Field>, double>) {
+    if (f.role != Role::force) return;
+    const Flags flags = flags_of(m, f.solve);
+    if (((m.*f.table).size() > 0) != (flags.values->size() > 0))
+      fail(label, g + f.name + " and " + flags.name + " must come together");
+    if (flags.values->size() > 0) check_forces(m.*f.table, *flags.values, label, g + f.name, g + flags.name);
+  }
+}
+
 void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& muscle) {
   const std::string g = "/" + muscle + "/";
   check_axis(m.alpha, label, g + "alpha", 0.0, 1.0);
   const auto n_alpha = m.alpha.size();
-  check_shape(m.force_N.rows(), m.force_N.cols(), n_theta, n_alpha, label, g + "force_N");
-  check_shape(m.converged.rows(), m.converged.cols(), n_theta, n_alpha, label, g + "converged");
-  check_forces(m.force_N, m.converged, label, g + "force_N", g + "converged");
-  for (const RealField& f : kOptionalRealFields) {
-    const RowMatrixXd& v = m.*f.member;
-    if (v.size() > 0) check_shape(v.rows(), v.cols(), n_theta, n_alpha, label, g + f.name);
-  }
-  if (m.newton_iterations.size() > 0)
-    check_shape(m.newton_iterations.rows(), m.newton_iterations.cols(), n_theta, n_alpha, label,
-                g + "newton_iterations");
-  if ((m.force_no_contact_N.size() > 0) != (m.converged_no_contact.size() > 0))
-    fail(label, g + "force_no_contact_N and converged_no_contact must come together");
-  if (m.converged_no_contact.size() > 0) {
-    check_shape(m.converged_no_contact.rows(), m.converged_no_contact.cols(), n_theta, n_alpha, label,
-                g + "converged_no_contact");
-    check_forces(m.force_no_contact_N, m.converged_no_contact, label, g + "force_no_contact_N",
-                 g + "converged_no_contact");
-  }
-  if (m.reaction_N.size() > 0 &&
-      (static_cast<std::size_t>(m.reaction_N.rows()) != n_theta * n_alpha || m.reaction_N.cols() != 3))
-    fail(label, g + "reaction_N does not have shape " + shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)) +
-                    "x3");
+  for_each_node_field_required_first([&](const auto& f) { check_node_shape(f, m, n_theta, n_alpha, label, g); });
+  for_each_node_field_required_first([&](const auto& f) { check_node_force(f, m, label, g); });
   const std::size_t n_field = n_theta * n_alpha * static_cast<std::size_t>(std::max(m.n_elements, 0)) * 27;
   for (const FibreField& f : kFibreFields) {
-    const auto& v = m.*f.member;
+    const auto& v = m.*f.table;
     if (!v.empty() && (m.n_elements <= 0 || m.n_elements > kMaxMuscleElements || v.size() != n_field))
       fail(label, g + f.name + " does not have shape " + shape_text(Eigen::Index(n_theta), Eigen::Index(n_alpha)) +
                       "x" + std::to_string(m.n_elements) + "x27 with at most " +
@@ -290,10 +301,11 @@ class TableReader {
     return m;
   }
 
-  RowMatrixXd reaction(const std::string& path, std::size_t n_theta, std::size_t n_alpha) const {
+  // A float64 [n_theta, n_alpha, width] dataset, read as one row of width per node.
+  RowMatrixXd real_rows(const std::string& path, std::size_t n_theta, std::size_t n_alpha, int width) const {
     Dataset d = open(path, H5T_FLOAT, 3);
-    expect_dims(d, {n_theta, n_alpha, 3}, path);
-    RowMatrixXd m(Eigen::Index(n_theta * n_alpha), 3);
+    expect_dims(d, {n_theta, n_alpha, hsize_t(width)}, path);
+    RowMatrixXd m(Eigen::Index(n_theta * n_alpha), width);
     read(d, H5T_NATIVE_DOUBLE, m.data(), path);
     return m;
   }
@@ -355,22 +367,30 @@ class TableReader {
   int version_;
 };
 
+// The reading follows the member's element type; the declaration's type agrees with it (node_fields.hpp).
+template <typename Field>
+void read_node_field(const TableReader& r, const Field& f, const std::string& g, std::size_t n_theta,
+                     std::size_t n_alpha, MuscleTable& m) {
+  const std::string path = g + f.name;
+  if (f.presence == Presence::optional && !r.has(path)) return;
+  auto& out = m.*f.table;
+  if constexpr (std::is_same_v<ScalarOf<Field>, std::uint8_t>)
+    out = r.flag_matrix(path, n_theta, n_alpha);
+  else if constexpr (std::is_same_v<ScalarOf<Field>, std::int32_t>)
+    out = r.int_matrix(path, n_theta, n_alpha);
+  else
+    out = f.width == 1 ? r.real_matrix(path, n_theta, n_alpha) : r.real_rows(path, n_theta, n_alpha, f.width);
+}
+
 MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::size_t n_theta) {
   MuscleTable m;
   const std::string g = "/" + muscle + "/";
   m.alpha = r.axis(g + "alpha");
   const std::size_t n_alpha = m.alpha.size();
-  m.force_N = r.real_matrix(g + "force_N", n_theta, n_alpha);
-  m.converged = r.flag_matrix(g + "converged", n_theta, n_alpha);
-  for (const RealField& f : kOptionalRealFields)
-    if (r.has(g + f.name)) m.*f.member = r.real_matrix(g + f.name, n_theta, n_alpha);
-  if (r.has(g + "converged_no_contact"))
-    m.converged_no_contact = r.flag_matrix(g + "converged_no_contact", n_theta, n_alpha);
-  if (r.has(g + "newton_iterations")) m.newton_iterations = r.int_matrix(g + "newton_iterations", n_theta, n_alpha);
-  if (r.has(g + "reaction_N")) m.reaction_N = r.reaction(g + "reaction_N", n_theta, n_alpha);
+  for_each_node_field_required_first([&](const auto& f) { read_node_field(r, f, g, n_theta, n_alpha, m); });
   for (const FibreField& f : kFibreFields) {
     if (!r.has(g + f.name)) continue;
-    const int n = r.fibre(g + f.name, n_theta, n_alpha, m.*f.member);
+    const int n = r.fibre(g + f.name, n_theta, n_alpha, m.*f.table);
     if (m.n_elements != 0 && n != m.n_elements) fail(r.label(), g + f.name + " has another element count than fibre_stretch");
     m.n_elements = n;
   }
@@ -526,6 +546,16 @@ const std::string& value_of(const AttrResult& r) {
 
 // ---------------------------------------------------------------- writing
 
+// File and memory types of a node field's elements, little-endian on disk.
+std::pair<hid_t, hid_t> hdf5_types(ElementType type) {
+  switch (type) {
+    case ElementType::uint8: return {H5T_STD_U8LE, H5T_NATIVE_UINT8};
+    case ElementType::int32: return {H5T_STD_I32LE, H5T_NATIVE_INT32};
+    case ElementType::float64: break;
+  }
+  return {H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE};
+}
+
 class Writer {
  public:
   Writer(hid_t file, const TableWriteOptions& options, std::string label)
@@ -583,11 +613,6 @@ class Writer {
     dataset(path, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data());
   }
 
-  template <typename Matrix>
-  void matrix(const std::string& path, const Matrix& m, hid_t file_type, hid_t mem_type) {
-    dataset(path, {hsize_t(m.rows()), hsize_t(m.cols())}, file_type, mem_type, m.data());
-  }
-
   bool wanted_attr(const std::string& where, const char* name) const {
     const std::string key = where + "@" + name;
     return std::find(options_.omit_attributes.begin(), options_.omit_attributes.end(), key) ==
@@ -635,27 +660,30 @@ class Writer {
     if (!a.ok() || H5Awrite(a.get(), mem_type, twice.data()) < 0) fail(label_, std::string("cannot write @") + name);
   }
 
+  // Width-1 fields have the matrix's own shape; wider ones are [n_theta, n_alpha, width] on
+  // force_N's grid (a test table written unvalidated may have any shapes).
+  template <typename Field>
+  void node_field(const std::string& g, const Field& f, const MuscleTable& m) {
+    const auto& v = m.*f.table;
+    if (f.presence == Presence::optional && v.size() == 0) return;
+    auto [file_type, mem_type] = hdf5_types(f.type);
+    if (options_.converged_as_float && std::string_view(f.name) == "converged") file_type = H5T_IEEE_F64LE;
+    std::vector<hsize_t> dims = {hsize_t(v.rows()), hsize_t(v.cols())};
+    if (f.width > 1) dims = {hsize_t(m.force_N.rows()), hsize_t(m.force_N.cols()), hsize_t(f.width)};
+    dataset(g + f.name, dims, file_type, mem_type, v.data());
+  }
+
   void muscle(const std::string& name, const MuscleTable& m) {
     const std::string g = "/" + name + "/";
     group("/" + name);
     vector(g + "alpha", m.alpha);
-    matrix(g + "force_N", m.force_N, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
-    matrix(g + "converged", m.converged, options_.converged_as_float ? H5T_IEEE_F64LE : H5T_STD_U8LE,
-           H5T_NATIVE_UINT8);
-    for (const RealField& f : kOptionalRealFields)
-      if ((m.*f.member).size() > 0) matrix(g + f.name, m.*f.member, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
-    if (m.converged_no_contact.size() > 0)
-      matrix(g + "converged_no_contact", m.converged_no_contact, H5T_STD_U8LE, H5T_NATIVE_UINT8);
-    if (m.newton_iterations.size() > 0)
-      matrix(g + "newton_iterations", m.newton_iterations, H5T_STD_I32LE, H5T_NATIVE_INT32);
+    for_each_node_field_required_first([&](const auto& f) { node_field(g, f, m); });
     const hsize_t n_theta = hsize_t(m.force_N.rows()), n_alpha = hsize_t(m.force_N.cols());
-    if (m.reaction_N.size() > 0)
-      dataset(g + "reaction_N", {n_theta, n_alpha, 3}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.reaction_N.data());
     // One chunk per (θ, α) node, so a reader of one state decompresses only that state.
     for (const FibreField& f : kFibreFields)
-      if (!(m.*f.member).empty()) {
+      if (!(m.*f.table).empty()) {
         const hsize_t n_el = hsize_t(m.n_elements);
-        dataset(g + f.name, {n_theta, n_alpha, n_el, 27}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (m.*f.member).data(),
+        dataset(g + f.name, {n_theta, n_alpha, n_el, 27}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (m.*f.table).data(),
                 {1, 1, n_el, 27}, true);
       }
   }
@@ -694,6 +722,13 @@ void write_contents(hid_t f, const ForceTable& t, Writer& w) {
   else
     w.number_attr(root.get(), "/", "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
   w.string_attr(root.get(), "/", "schema", t.schema);
+}
+
+herr_t collect_dataset(hid_t group, const char* name, const H5L_info_t*, void* out) {
+  Handle obj(H5Oopen(group, name, H5P_DEFAULT), H5Oclose);
+  if (obj.ok() && H5Iget_type(obj.get()) == H5I_DATASET)
+    static_cast<std::vector<std::string>*>(out)->push_back(std::string("/") + name);
+  return 0;
 }
 
 }  // namespace
@@ -790,6 +825,16 @@ void write_table(const std::string& path, const ForceTable& t, const TableWriteO
     }
   }
   commit_temporary(tmp, path);
+}
+
+std::vector<std::string> table_datasets(const std::string& path) {
+  silence_hdf5();
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) fail(path, "cannot open HDF5 file");
+  std::vector<std::string> out;
+  if (H5Lvisit(file.get(), H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &out) < 0) fail(path, "cannot list its datasets");
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace elbow::eq

@@ -35,8 +35,9 @@ inline constexpr double kMaxTableTheta_deg = 180.0;
 inline constexpr double kMaxLeverArm_mm = 200.0;
 inline constexpr double kMinForearmLength_mm = 100.0, kMaxForearmLength_mm = 500.0;
 
-// One muscle's surface: force_N and converged are [n_theta, n_alpha], theta-major.
-// The optional datasets of docs/model.md §9 are empty (size 0) when the file lacks them.
+// One muscle's surface. The per-node members (force_N ... converged_no_contact) are declared as
+// datasets in equilibrium/node_fields.hpp: [n_theta, n_alpha] matrices, theta-major, except
+// reaction_N. The optional datasets of docs/model.md §9 are empty (size 0) when the file lacks them.
 struct MuscleTable {
   std::vector<double> alpha;
   RowMatrixXd force_N;
@@ -86,6 +87,10 @@ void validate_table(const ForceTable& table, const std::string& label);
 // checked against the grid before it is read, v2 data against its Fletcher-32 checksums.
 // Errors are one line naming the file, the dataset or attribute, and the problem.
 ForceTable read_table(const std::string& path);
+
+// The path of every dataset in a file, sorted. The file is opened, not validated: this lets tests
+// and tools check which datasets a writer produced.
+std::vector<std::string> table_datasets(const std::string& path);
 
 // Test hook: lets a test produce each malformed-file class through the one writer.
 struct TableWriteOptions {
