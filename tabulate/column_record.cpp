@@ -2,6 +2,8 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "common/domain.hpp"
 #include "common/errors.hpp"
@@ -38,6 +40,30 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// A point's bytes: for each solve the column carries, that solve's fields of eq::kNodeFields in
+// declaration order, then its fibre field when the column carries it.
+constexpr eq::Solve kSolves[] = {eq::Solve::contact, eq::Solve::no_contact};
+
+template <typename Visit>
+void for_each_value_of(eq::Solve solve, Visit&& visit) {
+  eq::for_each_node_field([&](const auto& f) {
+    if (f.solve == solve) visit(f);
+  });
+}
+
+// Bytes of one point's values of a solve, so decode can check the size before allocating.
+std::size_t value_bytes(eq::Solve solve) {
+  std::size_t n = 0;
+  for_each_value_of(solve, [&](const auto& f) { n += sizeof(std::declval<PointResult&>().*f.value); });
+  return n;
+}
+
+const eq::FibreField& fibre_of(eq::Solve solve) {
+  for (const eq::FibreField& f : eq::kFibreFields)
+    if (f.solve == solve) return f;
+  throw std::logic_error("column record: no fibre field for a solve");
+}
+
 }  // namespace
 
 std::string encode_column(const ColumnResult& c) {
@@ -49,24 +75,17 @@ std::string encode_column(const ColumnResult& c) {
   put(out, std::int32_t(c.points.size()));
   put(out, std::uint8_t((c.fields ? 1 : 0) | (c.no_contact ? 2 : 0) | (c.no_contact_fields ? 4 : 0)));
   const std::size_t n_field = std::size_t(c.n_elements) * 27;
-  auto put_field = [&](const std::vector<float>& f, bool present) {
-    if (!present) return;
-    if (f.size() != n_field) throw std::logic_error("encode_column: fibre field of the wrong size");
-    out.append(reinterpret_cast<const char*>(f.data()), n_field * sizeof(float));
-  };
-  for (const PointResult& p : c.points) {
-    put(out, p.converged);
-    put(out, p.newton_iterations);
-    for (double v : {p.force_N, p.hinge_moment_Nmm, p.residual_N, p.contact_force_N, p.contact_normal_integral_N,
-                     p.reaction_N[0], p.reaction_N[1], p.reaction_N[2]})
-      put(out, v);
-    put_field(p.fibre_stretch, c.fields);
-    if (c.no_contact) {
-      put(out, p.converged_no_contact);
-      put(out, p.force_no_contact_N);
+  for (const PointResult& p : c.points)
+    for (eq::Solve solve : kSolves) {
+      if (c.carries(solve))
+        for_each_value_of(solve, [&](const auto& f) {
+          for (std::size_t k = 0; k < std::size_t(f.width); ++k) put(out, eq::component(p.*f.value, k));
+        });
+      if (!c.carries_fibres(solve)) continue;
+      const std::vector<float>& field = p.*fibre_of(solve).value;
+      if (field.size() != n_field) throw std::logic_error("encode_column: fibre field of the wrong size");
+      out.append(reinterpret_cast<const char*>(field.data()), n_field * sizeof(float));
     }
-    put_field(p.fibre_stretch_no_contact, c.no_contact_fields);
-  }
   return out;
 }
 
@@ -88,32 +107,27 @@ ColumnResult decode_column(std::string_view bytes) {
   if (flags > 7 || (c.fields || c.no_contact_fields) != (c.n_elements > 0) || (c.no_contact_fields && !c.no_contact))
     throw InputError("column record has invalid flags");
   // Checked before any allocation, so a corrupt header cannot ask for gigabytes.
-  const std::size_t per_point = 1 + 4 + 8 * 8 + (c.no_contact ? 9 : 0) +
-                                std::size_t(c.n_elements) * 27 * sizeof(float) *
-                                    ((c.fields ? 1 : 0) + (c.no_contact_fields ? 1 : 0));
-  if (std::size_t(n_points) * per_point > bytes.size()) throw InputError("column record is truncated");
-  auto get_field = [&](std::vector<float>& f, bool present) {
-    if (!present) return;
-    f.resize(std::size_t(c.n_elements) * 27);
-    r.take(f.data(), f.size() * sizeof(float));
-  };
-  c.points.resize(std::size_t(n_points));
-  for (PointResult& p : c.points) {
-    p.converged = r.get<std::uint8_t>();
-    p.newton_iterations = r.get<std::int32_t>();
-    p.force_N = r.get<double>();
-    p.hinge_moment_Nmm = r.get<double>();
-    p.residual_N = r.get<double>();
-    p.contact_force_N = r.get<double>();
-    p.contact_normal_integral_N = r.get<double>();
-    for (double& v : p.reaction_N) v = r.get<double>();
-    get_field(p.fibre_stretch, c.fields);
-    if (c.no_contact) {
-      p.converged_no_contact = r.get<std::uint8_t>();
-      p.force_no_contact_N = r.get<double>();
-    }
-    get_field(p.fibre_stretch_no_contact, c.no_contact_fields);
+  std::size_t per_point = 0;
+  for (eq::Solve solve : kSolves) {
+    if (c.carries(solve)) per_point += value_bytes(solve);
+    if (c.carries_fibres(solve)) per_point += std::size_t(c.n_elements) * 27 * sizeof(float);
   }
+  if (std::size_t(n_points) * per_point > bytes.size()) throw InputError("column record is truncated");
+  c.points.resize(std::size_t(n_points));
+  for (PointResult& p : c.points)
+    for (eq::Solve solve : kSolves) {
+      if (c.carries(solve))
+        for_each_value_of(solve, [&](const auto& f) {
+          for (std::size_t k = 0; k < std::size_t(f.width); ++k) {
+            auto& v = eq::component(p.*f.value, k);
+            v = r.get<std::remove_reference_t<decltype(v)>>();
+          }
+        });
+      if (!c.carries_fibres(solve)) continue;
+      std::vector<float>& field = p.*fibre_of(solve).value;
+      field.resize(std::size_t(c.n_elements) * 27);
+      r.take(field.data(), field.size() * sizeof(float));
+    }
   if (!r.at_end()) throw InputError("column record has trailing bytes");
   return c;
 }

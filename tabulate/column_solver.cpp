@@ -14,7 +14,7 @@ PointResult point_from(const MuscleState& s, bool fields) {
   PointResult p;
   p.converged = s.converged ? 1 : 0;
   p.newton_iterations = s.newton_iterations;
-  p.residual_N = s.residual_N;
+  p.residual_norm = s.residual_N;
   if (s.converged) {
     p.force_N = s.force_N;
     p.hinge_moment_Nmm = s.hinge_moment_Nmm;
@@ -205,8 +205,9 @@ class ColumnSolver::SegmentWalk {
   void store(PointResult& p, std::size_t w, const MuscleState& s) const {
     if (w == 0) {
       PointResult q = point_from(s, out_.fields);
-      q.converged_no_contact = p.converged_no_contact;
-      q.force_no_contact_N = p.force_no_contact_N;
+      eq::for_each_node_field([&](const auto& f) {  // the no-contact companion, already stored, stays
+        if (f.solve == eq::Solve::no_contact) q.*f.value = p.*f.value;
+      });
       q.fibre_stretch_no_contact = std::move(p.fibre_stretch_no_contact);
       q.newton_iterations += p.newton_iterations;  // a retry reports the node's whole effort
       p = std::move(q);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "equilibrium/lever_arms.hpp"
+#include "equilibrium/node_fields.hpp"
 #include "common/errors.hpp"
 #include "model/attachment_lever_arms.hpp"
 
@@ -52,53 +53,53 @@ eq::MuscleTable not_computed(const TabulationJob& job) {
   return m;
 }
 
+// Which of the job's solves and fibre fields the table gets (eq::Solve of node_fields.hpp).
+bool job_carries(const TabulationJob& job, eq::Solve solve) {
+  return solve == eq::Solve::contact || job.outputs().no_contact;
+}
+bool job_carries_fibres(const TabulationJob& job, eq::Solve solve) {
+  return solve == eq::Solve::contact ? job.fields : job.no_contact_fields;
+}
+
+const ColumnResult& column_of(const ColumnMap& columns, int muscle, Eigen::Index i, Eigen::Index na) {
+  const auto it = columns.find(ColumnId{muscle, int(i)});
+  if (it == columns.end())
+    throw std::logic_error(std::string("assemble_table: missing column ") + kMuscleNames[std::size_t(muscle)] +
+                           " theta index " + std::to_string(i));
+  if (Eigen::Index(it->second.points.size()) != na) throw std::logic_error("assemble_table: column of the wrong length");
+  return it->second;
+}
+
+// Node n = i · n_alpha + j of the table from point j of column i: every declared field of the
+// solves the job ran, each at data()[n · width + k] (node_fields.hpp), then the fibre fields.
+void copy_point(const TabulationJob& job, const PointResult& p, std::size_t n, std::size_t n_field,
+                eq::MuscleTable& m) {
+  eq::for_each_node_field([&](const auto& f) {
+    if (!job_carries(job, f.solve)) return;
+    for (std::size_t k = 0; k < std::size_t(f.width); ++k) eq::table_entry(f, m, n, k) = eq::component(p.*f.value, k);
+  });
+  for (const eq::FibreField& f : eq::kFibreFields)
+    if (job_carries_fibres(job, f.solve))
+      std::copy((p.*f.value).begin(), (p.*f.value).end(), (m.*f.table).begin() + std::ptrdiff_t(n * n_field));
+}
+
 eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns, int muscle) {
   const auto nt = Eigen::Index(job.theta_deg.size()), na = Eigen::Index(job.alpha.size());
   eq::MuscleTable m;
   m.alpha = job.alpha;
-  m.force_N.resize(nt, na);
-  m.converged.resize(nt, na);
-  m.contact_force_N.resize(nt, na);
-  m.contact_normal_integral_N.resize(nt, na);
-  m.hinge_moment_Nmm.resize(nt, na);
-  m.residual_norm.resize(nt, na);
-  m.newton_iterations.resize(nt, na);
-  m.reaction_N.resize(nt * na, 3);
+  eq::for_each_node_field([&](const auto& f) {
+    if (!job_carries(job, f.solve)) return;
+    if (f.width == 1) (m.*f.table).resize(nt, na);
+    else (m.*f.table).resize(nt * na, f.width);
+  });
   for (Eigen::Index i = 0; i < nt; ++i) {
-    const auto it = columns.find(ColumnId{muscle, int(i)});
-    if (it == columns.end())
-      throw std::logic_error(std::string("assemble_table: missing column ") + kMuscleNames[std::size_t(muscle)] +
-                             " theta index " + std::to_string(i));
-    const ColumnResult& c = it->second;
-    if (Eigen::Index(c.points.size()) != na) throw std::logic_error("assemble_table: column of the wrong length");
+    const ColumnResult& c = column_of(columns, muscle, i, na);
     const std::size_t n_field = std::size_t(c.n_elements) * 27;
     if (job.fields || job.no_contact_fields) m.n_elements = c.n_elements;
-    if (job.fields) m.fibre_stretch.resize(std::size_t(nt * na) * n_field);
-    if (job.no_contact_fields) m.fibre_stretch_no_contact.resize(std::size_t(nt * na) * n_field);
-    if (job.outputs().no_contact && m.force_no_contact_N.size() == 0) {
-      m.force_no_contact_N.resize(nt, na);
-      m.converged_no_contact.resize(nt, na);
-    }
-    for (Eigen::Index j = 0; j < na; ++j) {
-      const PointResult& p = c.points[std::size_t(j)];
-      m.force_N(i, j) = p.force_N;
-      m.converged(i, j) = p.converged;
-      m.contact_force_N(i, j) = p.contact_force_N;
-      m.contact_normal_integral_N(i, j) = p.contact_normal_integral_N;
-      m.hinge_moment_Nmm(i, j) = p.hinge_moment_Nmm;
-      m.residual_norm(i, j) = p.residual_N;
-      m.newton_iterations(i, j) = p.newton_iterations;
-      for (int k = 0; k < 3; ++k) m.reaction_N(i * na + j, k) = p.reaction_N[std::size_t(k)];
-      const auto at = std::ptrdiff_t(std::size_t(i * na + j) * n_field);
-      if (job.fields) std::copy(p.fibre_stretch.begin(), p.fibre_stretch.end(), m.fibre_stretch.begin() + at);
-      if (job.no_contact_fields)
-        std::copy(p.fibre_stretch_no_contact.begin(), p.fibre_stretch_no_contact.end(),
-                  m.fibre_stretch_no_contact.begin() + at);
-      if (job.outputs().no_contact) {
-        m.force_no_contact_N(i, j) = p.force_no_contact_N;
-        m.converged_no_contact(i, j) = p.converged_no_contact;
-      }
-    }
+    for (const eq::FibreField& f : eq::kFibreFields)
+      if (job_carries_fibres(job, f.solve)) (m.*f.table).resize(std::size_t(nt * na) * n_field);
+    for (Eigen::Index j = 0; j < na; ++j)
+      copy_point(job, c.points[std::size_t(j)], std::size_t(i * na + j), n_field, m);
   }
   return m;
 }
