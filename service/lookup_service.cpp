@@ -15,6 +15,7 @@
 
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/json_writer.hpp"
+#include "equilibrium/node_fields.hpp"
 #include "service/assets.hpp"
 #include "service/body_reader.hpp"
 
@@ -43,28 +44,17 @@ void tag_table(HttpResponse& r, const LoadedTable& t) {
   r.headers.emplace_back("Elbow-Model-Sha256", t.setup->table.model_sha256);
 }
 
-// The optional datasets of docs/model.md §9 (and the no-contact companion), by their names in the
-// file; one list drives /v1/tables' "optional_fields" and /v1/surface's "field".
-struct OptionalField {
-  const char* name;
-  bool (*present)(const eq::MuscleTable& m);
-};
-const OptionalField kOptionalFields[] = {
-    {"contact_force_N", [](const eq::MuscleTable& m) { return m.contact_force_N.size() > 0; }},
-    {"contact_normal_integral_N", [](const eq::MuscleTable& m) { return m.contact_normal_integral_N.size() > 0; }},
-    {"hinge_moment_Nmm", [](const eq::MuscleTable& m) { return m.hinge_moment_Nmm.size() > 0; }},
-    {"residual_norm", [](const eq::MuscleTable& m) { return m.residual_norm.size() > 0; }},
-    {"newton_iterations", [](const eq::MuscleTable& m) { return m.newton_iterations.size() > 0; }},
-    {"reaction_N", [](const eq::MuscleTable& m) { return m.reaction_N.size() > 0; }},
-    {"fibre_stretch", [](const eq::MuscleTable& m) { return !m.fibre_stretch.empty(); }},
-    {"fibre_stretch_no_contact", [](const eq::MuscleTable& m) { return !m.fibre_stretch_no_contact.empty(); }},
-    {"force_no_contact_N", [](const eq::MuscleTable& m) { return m.force_no_contact_N.size() > 0; }},
-};
-
+// The optional datasets of docs/model.md §9 (and the no-contact companion) a table holds, by their
+// names in the file, as equilibrium/node_fields.hpp declares them. A solve's converged flags are
+// not listed: they qualify its force and come with it.
 json optional_fields(const eq::MuscleTable& m) {
   json names = json::array();
-  for (const auto& f : kOptionalFields)
-    if (f.present(m)) names.push_back(f.name);
+  eq::for_each_node_field([&](const auto& f) {
+    if (f.presence == eq::Presence::optional && f.role != eq::Role::converged && (m.*f.table).size() > 0)
+      names.push_back(f.name);
+  });
+  for (const eq::FibreField& f : eq::kFibreFields)
+    if (!(m.*f.table).empty()) names.push_back(f.name);
   return names;
 }
 
