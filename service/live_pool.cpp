@@ -38,7 +38,8 @@ int LivePool::overrunning() const {
 }
 
 void LivePool::start_worker() {
-  // The threads of ended overrunning jobs are joined here, so they do not pile up.
+  // The threads of ended overrunning jobs leave threads_ here, so they do not pile up; run()
+  // joins them outside the lock.
   for (auto it = threads_.begin(); it != threads_.end();) {
     const auto gone = std::find(exited_.begin(), exited_.end(), it->get_id());
     if (gone == exited_.end()) {
@@ -46,7 +47,7 @@ void LivePool::start_worker() {
       continue;
     }
     exited_.erase(gone);
-    it->join();  // it has left work() and takes no lock on its way out
+    ended_.push_back(std::move(*it));  // it has left work() and takes no lock on its way out
     it = threads_.erase(it);
   }
   threads_.emplace_back([this] { work(); });
@@ -77,6 +78,7 @@ LivePool::~LivePool() {
   }
   wake_.notify_all();
   for (auto& t : threads_) t.join();
+  for (auto& t : ended_) t.join();
 }
 
 LivePool::Outcome LivePool::run(Job job) {
@@ -92,8 +94,13 @@ LivePool::Outcome LivePool::run(Job job) {
     if (ticket->finished.wait_for(lock, time_limit_, [&] { return ticket->done; })) return Outcome::done;
     ticket->abandoned = true;
   }
-  const std::lock_guard<std::mutex> lock(mutex_);
-  give_up(ticket);
+  std::vector<std::thread> ended;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    give_up(ticket);
+    ended.swap(ended_);
+  }
+  for (auto& t : ended) t.join();
   return Outcome::timed_out;
 }
 

@@ -75,6 +75,9 @@ class LivePool {
   bool stopping_ = false;
   std::vector<std::thread> threads_;
   std::vector<std::thread::id> exited_;  // threads of overrunning jobs that have ended, to join
+  // Ended threads taken out of threads_, joined by a caller once it has let go of mutex_: a
+  // thread's way out (its FE models freed) must not hold up every other request.
+  std::vector<std::thread> ended_;
 };
 
 }  // namespace elbow::service
