@@ -11,6 +11,7 @@
 #include "equilibrium/node_fields.hpp"
 #include "equilibrium/table_file.hpp"
 #include "fixtures.hpp"
+#include "tests/distinct_values.hpp"
 
 namespace elbow::eq {
 namespace {
@@ -19,16 +20,9 @@ using testing::paper_table;
 using testing::rejection;
 using testing::scratch;
 using testing::write_bad;
+using elbow::testing::distinct;
 
 constexpr int kElements = 2;
-
-// A value no other field, node or component shares (flags alternate so both 0 and 1 occur).
-template <typename Scalar>
-Scalar distinct(int field, std::size_t n, std::size_t k) {
-  if constexpr (std::is_same_v<Scalar, std::uint8_t>) return Scalar((n + std::size_t(field)) % 2);
-  else if constexpr (std::is_same_v<Scalar, std::int32_t>) return Scalar(1000 * field + 3 * int(n) + int(k));
-  else return 1000.0 * field + 3.0 * double(n) + double(k) + 0.125;
-}
 
 // Every declared per-node field and fibre field filled with distinct values.
 MuscleTable filled(const MuscleTable& base, std::size_t n_theta) {

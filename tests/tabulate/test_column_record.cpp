@@ -8,19 +8,14 @@
 #include "common/errors.hpp"
 #include "equilibrium/node_fields.hpp"
 #include "tabulate/column_record.hpp"
+#include "tests/distinct_values.hpp"
 
 using namespace elbow::model;
+using elbow::testing::distinct;
 
 namespace {
 
 constexpr int kElements = 1;
-
-template <typename Scalar>
-Scalar distinct(int field, std::size_t point, std::size_t k) {
-  if constexpr (std::is_same_v<Scalar, std::uint8_t>) return Scalar((point + std::size_t(field)) % 2);
-  else if constexpr (std::is_same_v<Scalar, std::int32_t>) return Scalar(100 * field + 7 * int(point) + int(k));
-  else return 100.0 * field + 7.0 * double(point) + double(k) + 0.375;
-}
 
 ColumnResult column(bool no_contact, bool fields) {
   ColumnResult c;
