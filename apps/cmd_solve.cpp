@@ -18,6 +18,7 @@
 #include "apps/commands.hpp"
 #include "apps/series_export.hpp"
 #include "apps/solve_backend.hpp"
+#include "common/domain.hpp"
 #include "equilibrium/answer_json.hpp"
 #include "common/csv_table.hpp"
 #include "equilibrium/engine.hpp"
@@ -72,7 +73,8 @@ void add_common(CLI::App* cmd, CommonFlags& f, bool with_start) {
                              "never solve FE: untrusted table data is an error (or, with --allow-untrusted, used)");
   live->excludes(nofb);
   cmd->add_flag("--beyond-grid", f.beyond_grid,
-                "let the solve leave the table's grid (to [10, 150] deg or [0, 1]); solved live there, needs a model");
+                "let the solve leave the table's grid (to " + theta_range_text() +
+                    " deg or [0, 1]); solved live there, needs a model");
 }
 
 SolveOptions options_from(const CommonFlags& f) {

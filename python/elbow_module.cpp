@@ -18,6 +18,7 @@
 #include "apps/force_setup.hpp"
 #include "apps/muscle_force.hpp"
 #include "apps/solve_backend.hpp"
+#include "common/domain.hpp"
 #include "equilibrium/answer_json.hpp"
 #include "equilibrium/predictor_corrector.hpp"
 #include "common/errors.hpp"
@@ -577,7 +578,7 @@ namespace {
 using namespace elbow;
 using namespace elbow::python;
 
-const char* kTableDoc = R"(A schema-v1 force table (docs/model.md §9): B(theta, alpha_B) and T(theta, alpha_T), N.
+const char* kTableDoc = R"(A force table (docs/model.md §9, schema version 1 or 2): B(theta, alpha_B) and T(theta, alpha_T), N.
 
 Open one with Table.open(path) or Table.default(). Arrays are read-only views of the
 table in memory (no copy).)";
@@ -627,7 +628,7 @@ PYBIND11_MODULE(_elbow, m) {
 
   py::class_<Table, std::shared_ptr<Table>>(m, "Table", kTableDoc)
       .def_static("open", &Table::open, py::arg("path"),
-                  "open(path) -> Table: read a schema-v1 force table (HDF5). ValueError for a missing, unreadable "
+                  "open(path) -> Table: read a force table (HDF5, schema version 1 or 2). ValueError for a missing, unreadable "
                   "or malformed file.")
       .def_static("default", &Table::shipped,
                   "default() -> Table: the shipped table data/elbow_table.h5 (its engine uses the shipped model "
@@ -705,15 +706,15 @@ PYBIND11_MODULE(_elbow, m) {
                      "converged == False or trusted == False, NaN where no answer exists).\n")
                .c_str());
 
-  m.def("muscle_force", &muscle_force, py::arg("muscle"), py::arg("theta_deg"), py::arg("alpha"),
-        py::arg("contact") = true, py::arg("model") = py::none(),
-        R"(muscle_force(muscle, theta_deg, alpha, contact=True, model=None) -> Result
-
-One muscle ('biceps' or 'triceps') of the upper-limb FE model at elbow angle theta_deg
-(deg, [10, 150]) and activation alpha ([0, 1]): the keys of `elbow muscle-force --json`
-(force_N in N, hinge_moment_Nmm in N*mm, reaction_N, contact_force_N, ...) and
+  const std::string muscle_force_doc =
+      "muscle_force(muscle, theta_deg, alpha, contact=True, model=None) -> Result\n\n"
+      "One muscle ('biceps' or 'triceps') of the upper-limb FE model at elbow angle theta_deg\n"
+      "(deg, " + elbow::theta_range_text() + ") and activation alpha ([0, 1]): the keys of `elbow muscle-force --json`\n" +
+      R"((force_N in N, hinge_moment_Nmm in N*mm, reaction_N, contact_force_N, ...) and
 fibre_stretch, the fibre stretch at every Gauss point: float32 [n_elements, 27].
 contact=False switches muscle-humerus contact off (the paper's Fig. 10). model: a model
 configuration (TOML), default the shipped data/upper_limb.toml. Runs without the GIL.
-ValueError for bad input; elbow.NotConverged (with .result) when the FE solve fails.)");
+ValueError for bad input; elbow.NotConverged (with .result) when the FE solve fails.)";
+  m.def("muscle_force", &muscle_force, py::arg("muscle"), py::arg("theta_deg"), py::arg("alpha"),
+        py::arg("contact") = true, py::arg("model") = py::none(), muscle_force_doc.c_str());
 }
