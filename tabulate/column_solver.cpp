@@ -151,21 +151,16 @@ class ColumnSolver::SegmentWalk {
   // not at 0.9 (a model calibrated earlier; CHANGELOG.md), and at the end of the grid there is
   // no outward. Rows ascend in order, so a node reached this way is the start of the next.
   void ascend() {
-    for (Held& h : held_) {
-      if (!h.emit) continue;
-      for (std::size_t w = 0; w < walkers_.size(); ++w)
-        for (std::size_t j = 1; j < alpha_.size(); ++j) {
-          if (h.state[w][j].size() > 0) continue;
-          std::size_t below = j - 1;
-          while (below > 0 && h.state[w][below].size() == 0) --below;
-          if (h.state[w][below].size() == 0) continue;  // nothing converged below
-          // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
-          // resumed after some of its columns were emitted holds only the rest, and its ascents
-          // must not depend on those the full run made before them.
-          if (!walkers_[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha_[below])) continue;
-          keep_if_converged(h, w, j, solve_node(w, Approach::ascent, h.column.theta_index, j, h.theta_deg));
-        }
-    }
+    for_each_unreached(1, [&](Held& h, std::size_t w, std::size_t j) {
+      std::size_t below = j - 1;
+      while (below > 0 && h.state[w][below].size() == 0) --below;
+      if (h.state[w][below].size() == 0) return;  // nothing converged below
+      // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
+      // resumed after some of its columns were emitted holds only the rest, and its ascents
+      // must not depend on those the full run made before them.
+      if (!walkers_[w]->model.restart_at(h.state[w][below], h.theta_deg, alpha_[below])) return;
+      keep_if_converged(h, w, j, solve_node(w, Approach::ascent, h.column.theta_index, j, h.theta_deg));
+    });
   }
 
   // Last resort for a node that no neighbour reached: the cold continuation from the reference
@@ -173,15 +168,10 @@ class ColumnSolver::SegmentWalk {
   // without contact had 22 such nodes in the full table (all converge cold); a node that fails
   // this too is emitted as not converged.
   void solve_cold() {
-    for (Held& h : held_) {
-      if (!h.emit) continue;
-      for (std::size_t w = 0; w < walkers_.size(); ++w)
-        for (std::size_t j = 0; j < alpha_.size(); ++j) {
-          if (h.state[w][j].size() > 0) continue;
-          if (!walkers_[w]->start()) continue;
-          keep_if_converged(h, w, j, solve_node(w, Approach::cold, h.column.theta_index, j, h.theta_deg));
-        }
-    }
+    for_each_unreached(0, [&](Held& h, std::size_t w, std::size_t j) {
+      if (!walkers_[w]->start()) return;
+      keep_if_converged(h, w, j, solve_node(w, Approach::cold, h.column.theta_index, j, h.theta_deg));
+    });
   }
 
   void emit_held(const Emit& emit) {
@@ -198,6 +188,19 @@ class ColumnSolver::SegmentWalk {
     bool failed = false;
     bool descended = false;  // down to the lowest α (else the sweep rows are left to the walk back)
   };
+
+  // visit(h, w, j) for every node of an emitted column that walker w has not reached, column
+  // by column, α rising from index j_first. A node is checked when its turn comes, so one
+  // reached by the visit of the node below it is skipped (the ascent's order relies on it).
+  template <typename Visit>
+  void for_each_unreached(std::size_t j_first, Visit&& visit) {
+    for (Held& h : held_) {
+      if (!h.emit) continue;
+      for (std::size_t w = 0; w < walkers_.size(); ++w)
+        for (std::size_t j = j_first; j < alpha_.size(); ++j)
+          if (h.state[w][j].size() == 0) visit(h, w, j);
+    }
+  }
 
   // Node (θ index, α index j) by walker w, from where the walk has put its model.
   MuscleState solve_node(std::size_t w, Approach approach, int theta_index, std::size_t j, double theta) const {
