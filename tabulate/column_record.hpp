@@ -14,15 +14,21 @@ namespace elbow::model {
 // One (θ, α) node: the outputs of equilibrium/node_fields.hpp, whose declaration the codec walks.
 struct PointResult : eq::NodeValues, eq::NodeFibres {};
 
-struct ColumnResult {
-  int muscle = 0;       // index into kMuscleNames
-  int theta_index = 0;  // into the job's θ axis
-  int n_elements = 0;   // of the fibre fields; 0 without fields
-  bool fields = false, no_contact = false, no_contact_fields = false;  // what the points carry
-  std::vector<PointResult> points;  // one per α, rising
+// What a column solve produces besides forces, and so what its points carry.
+struct ColumnOutputs {
+  bool fields = false;             // fibre stretch of the contact solve at every Gauss point
+  bool no_contact = false;         // companion solves without contact (force, convergence)
+  bool no_contact_fields = false;  // and their fibre stretch (implies no_contact)
 
   bool carries(eq::Solve s) const { return s == eq::Solve::contact || no_contact; }  // the solve's values
   bool carries_fibres(eq::Solve s) const { return s == eq::Solve::contact ? fields : no_contact_fields; }
+};
+
+struct ColumnResult : ColumnOutputs {
+  int muscle = 0;       // index into kMuscleNames
+  int theta_index = 0;  // into the job's θ axis
+  int n_elements = 0;   // of the fibre fields; 0 without fields
+  std::vector<PointResult> points;  // one per α, rising
 };
 
 // Binary, host byte order (the checkpoint and MPI peers run the same build). decode throws

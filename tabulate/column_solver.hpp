@@ -28,12 +28,6 @@
 
 namespace elbow::model {
 
-// What a column solve produces besides forces.
-struct ColumnOutputs {
-  bool fields = false;             // fibre stretch of the contact solve at every Gauss point
-  bool no_contact = false;         // companion solves without contact (force, convergence)
-  bool no_contact_fields = false;  // and their fibre stretch (implies no_contact)
-};
 
 // Rows at or below this activation are reached by a walk in θ toward θ₀ rather than by the
 // α descent (solve_segment): the passive biceps goes slack and buckles in flexion, and the

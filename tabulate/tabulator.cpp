@@ -53,14 +53,6 @@ eq::MuscleTable not_computed(const TabulationJob& job) {
   return m;
 }
 
-// Which of the job's solves and fibre fields the table gets (eq::Solve of node_fields.hpp).
-bool job_carries(const TabulationJob& job, eq::Solve solve) {
-  return solve == eq::Solve::contact || job.outputs().no_contact;
-}
-bool job_carries_fibres(const TabulationJob& job, eq::Solve solve) {
-  return solve == eq::Solve::contact ? job.fields : job.no_contact_fields;
-}
-
 const ColumnResult& column_of(const ColumnMap& columns, int muscle, Eigen::Index i, Eigen::Index na) {
   const auto it = columns.find(ColumnId{muscle, int(i)});
   if (it == columns.end())
@@ -75,11 +67,11 @@ const ColumnResult& column_of(const ColumnMap& columns, int muscle, Eigen::Index
 void copy_point(const TabulationJob& job, const PointResult& p, std::size_t n, std::size_t n_field,
                 eq::MuscleTable& m) {
   eq::for_each_node_field([&](const auto& f) {
-    if (!job_carries(job, f.solve)) return;
+    if (!job.outputs().carries(f.solve)) return;
     for (std::size_t k = 0; k < std::size_t(f.width); ++k) eq::table_entry(f, m, n, k) = eq::component(p.*f.value, k);
   });
   for (const eq::FibreField& f : eq::kFibreFields)
-    if (job_carries_fibres(job, f.solve))
+    if (job.outputs().carries_fibres(f.solve))
       std::copy((p.*f.value).begin(), (p.*f.value).end(), (m.*f.table).begin() + std::ptrdiff_t(n * n_field));
 }
 
@@ -88,7 +80,7 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
   eq::MuscleTable m;
   m.alpha = job.alpha;
   eq::for_each_node_field([&](const auto& f) {
-    if (!job_carries(job, f.solve)) return;
+    if (!job.outputs().carries(f.solve)) return;
     if (f.width == 1) (m.*f.table).resize(nt, na);
     else (m.*f.table).resize(nt * na, f.width);
   });
@@ -97,7 +89,7 @@ eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns,
     const std::size_t n_field = std::size_t(c.n_elements) * 27;
     if (job.fields || job.no_contact_fields) m.n_elements = c.n_elements;
     for (const eq::FibreField& f : eq::kFibreFields)
-      if (job_carries_fibres(job, f.solve)) (m.*f.table).resize(std::size_t(nt * na) * n_field);
+      if (job.outputs().carries_fibres(f.solve)) (m.*f.table).resize(std::size_t(nt * na) * n_field);
     for (Eigen::Index j = 0; j < na; ++j)
       copy_point(job, c.points[std::size_t(j)], std::size_t(i * na + j), n_field, m);
   }
