@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
+#include <thread>
 
 #include "common/errors.hpp"
 #include "model/attachment_lever_arms.hpp"
@@ -92,23 +94,56 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
 
 LiveForceSource::LiveValues LiveForceSource::live_values(int muscle, double theta_deg, double alpha,
                                                           int* solves) const {
-  auto& cache = cache_[std::size_t(muscle)];
+  const auto& cache = cache_[std::size_t(muscle)];
   if (const auto hit = cache.find({theta_deg, alpha}); hit != cache.end()) return hit->second;
-  const char* name = kMuscleNames[std::size_t(muscle)];
+  const MuscleState s = solve_muscle(muscle, theta_deg, alpha);
+  count(s, solves);
+  return keep(muscle, theta_deg, alpha, s);
+}
+
+bool LiveForceSource::cached(int muscle, double theta_deg, double alpha) const {
+  return cache_[std::size_t(muscle)].count({theta_deg, alpha}) > 0;
+}
+
+MuscleState LiveForceSource::solve_muscle(int muscle, double theta_deg, double alpha) const {
   auto& fe = muscles_[std::size_t(muscle)];
-  if (!fe) fe = std::make_unique<MuscleModel>(model_->config, name);  // contact as the tabulator solves it
-  const MuscleState s = fe->solve(theta_deg, alpha);
+  // contact as the tabulator solves it
+  if (!fe) fe = std::make_unique<MuscleModel>(model_->config, kMuscleNames[std::size_t(muscle)]);
+  return fe->solve(theta_deg, alpha);
+}
+
+void LiveForceSource::count(const MuscleState& s, int* solves) const {
   ++fe_solves_;
   ++*solves;
   fe_wall_s_ += s.wall_s;
+}
+
+LiveForceSource::LiveValues LiveForceSource::keep(int muscle, double theta_deg, double alpha,
+                                                   const MuscleState& s) const {
   if (!s.converged) {
     char where[96];
     std::snprintf(where, sizeof where, " at theta = %.6g deg, alpha = %.6g", theta_deg, alpha);
-    throw NotConverged(std::string("live FE solve of the ") + name + where + " did not converge: " + s.failure);
+    throw NotConverged(std::string("live FE solve of the ") + kMuscleNames[std::size_t(muscle)] + where +
+                       " did not converge: " + s.failure);
   }
   const LiveValues v{s.force_N, s.hinge_moment_Nmm};
-  cache.emplace(std::pair{theta_deg, alpha}, v);
+  cache_[std::size_t(muscle)].emplace(std::pair{theta_deg, alpha}, v);
   return v;
+}
+
+void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const {
+  if (std::thread::hardware_concurrency() < 2 || cached(0, theta_deg, alpha_b) || cached(1, theta_deg, alpha_t))
+    return;  // live_values solves what is missing, one after the other
+  // The future's destructor waits for the triceps, also when the biceps throws.
+  auto triceps = std::async(std::launch::async, [&] { return solve_muscle(1, theta_deg, alpha_t); });
+  const MuscleState b = solve_muscle(0, theta_deg, alpha_b);
+  const MuscleState t = triceps.get();
+  count(b, solves);
+  count(t, solves);
+  // Both models have moved: a converged result is cached even when the other one failed.
+  if (t.converged) keep(1, theta_deg, alpha_t, t);
+  keep(0, theta_deg, alpha_b, b);
+  keep(1, theta_deg, alpha_t, t);
 }
 
 eq::SurfaceSample LiveForceSource::live_sample(int muscle, double theta_deg, double alpha, int* solves) const {
@@ -141,6 +176,7 @@ eq::ForceSample LiveForceSource::evaluate_from(eq::ForceSample s, double theta_d
   const bool moments = s.has_hinge_moments;
   const bool b_ok = s.biceps.trusted && (!moments || s.biceps_moment.trusted);
   const bool t_ok = s.triceps.trusted && (!moments || s.triceps_moment.trusted);
+  if (mode_ == Mode::live || (!b_ok && !t_ok)) solve_both(theta_deg, alpha_b, alpha_t, &solves);
   if (mode_ == Mode::live || !b_ok) {
     s.biceps = live_sample(0, theta_deg, alpha_b, &solves);
     if (moments) s.biceps_moment = live_moment_sample(0, theta_deg, alpha_b, &solves);

@@ -19,6 +19,10 @@
 // values, and so |M| ≤ tol, are the live ones. A live solve that does not converge throws
 // elbow::NotConverged (exit 3): it never becomes data.
 //
+// When a sample needs both muscles solved live, the two solves run at once on two threads
+// (each muscle has its own FE model, and each model solves the same sequence as one after the
+// other would, so the numbers do not change); on a one-core machine they run in turn.
+//
 // Not thread-safe: evaluate() is const as the ForceSource interface asks, but advances the
 // FE models. Use one source per thread.
 #include <array>
@@ -56,7 +60,8 @@ class LiveForceSource final : public eq::ForceSource {
   Mode mode() const { return mode_; }
   bool table_model_matches() const { return table_.model_hash_matches(); }
   const LoadedModel& model() const { return *model_; }
-  // Totals over the source's life (Answer::fe_solves counts per answer).
+  // Totals over the source's life (Answer::fe_solves counts per answer); fe_wall_s sums each
+  // solve's own wall time, so two solves run at once both count in full.
   int fe_solves() const { return fe_solves_; }
   double fe_wall_s() const { return fe_wall_s_; }
 
@@ -67,6 +72,14 @@ class LiveForceSource final : public eq::ForceSource {
   // One muscle's force and hinge moment at (θ, α) from the cache or a live solve; counts the
   // solve in *solves.
   LiveValues live_values(int muscle, double theta_deg, double alpha, int* solves) const;
+  // Solves both muscles where neither is cached, at once (see above); throws as live_values.
+  void solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const;
+  // One muscle's FE solve; touches nothing but that muscle's model.
+  MuscleState solve_muscle(int muscle, double theta_deg, double alpha) const;
+  void count(const MuscleState& s, int* solves) const;
+  // Caches a converged solve's values; throws elbow::NotConverged for one that did not converge.
+  LiveValues keep(int muscle, double theta_deg, double alpha, const MuscleState& s) const;
+  bool cached(int muscle, double theta_deg, double alpha) const;
   eq::SurfaceSample live_sample(int muscle, double theta_deg, double alpha, int* solves) const;
   eq::SurfaceSample live_moment_sample(int muscle, double theta_deg, double alpha, int* solves) const;
   eq::ForceSample evaluate_from(eq::ForceSample s, double theta_deg, double alpha_b, double alpha_t) const;

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
+#include <thread>
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -166,6 +167,22 @@ TEST(LiveForceSource, ForeignModelHashSolvesEveryForceLiveAsADirectSolveWould) {
   EXPECT_NEAR(a.theta_deg, kTheta, 0.05);  // the same model: the table's root
 }
 
+// The two muscles of a sample are solved at once, each by its own model: the numbers are those
+// of two models solving the same sequence one after the other, to the last bit.
+TEST(LiveForceSource, BothMusclesAtOnceGiveTheNumbersOfOneAfterTheOther) {
+  const auto live = source(coarse().table, LiveForceSource::Mode::live);
+  model::MuscleModel biceps(coarse().model.config, "biceps"), triceps(coarse().model.config, "triceps");
+  for (const double theta : {kTheta, 64.0, 68.5}) {
+    const eq::ForceSample s = live->evaluate(theta, kAlphaB, kAlphaT);
+    EXPECT_EQ(s.fe_solves, 2);
+    const model::MuscleState b = biceps.solve(theta, kAlphaB), t = triceps.solve(theta, kAlphaT);
+    ASSERT_TRUE(b.converged && t.converged);
+    EXPECT_EQ(s.biceps.value, b.force_N) << theta;
+    EXPECT_EQ(s.triceps.value, t.force_N) << theta;
+  }
+  EXPECT_EQ(live->fe_solves(), 6);
+}
+
 TEST(LiveForceSource, UnconvergedNodeFallsBackForThatMuscleOnly) {
   eq::ForceTable t = coarse().table;
   // θ = 67.5 (index 2), α = 0.1 (index 1) failed, as the tabulator stores it: NaN, converged = 0.
@@ -249,6 +266,8 @@ TEST(LiveForceSource, FailedLiveSolveIsAnErrorNeverData) {
   const eq::ForceTable paper = eq::import_paper_csv(std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv");
   LiveForceSource live(paper, m, LiveForceSource::Mode::fallback);
   EXPECT_THROW(live.evaluate(kTheta, kAlphaB, kAlphaT), NotConverged);
+  // Solved at once, both failed solves count; one after the other, the first failure ends it.
+  EXPECT_EQ(live.fe_solves(), std::thread::hardware_concurrency() >= 2 ? 2 : 1);
   const eq::Engine engine(std::shared_ptr<const eq::ForceSource>(&live, [](const eq::ForceSource*) {}));
   EXPECT_THROW(engine.state({kTheta, kAlphaB, kAlphaT}, {}), NotConverged);
 }
