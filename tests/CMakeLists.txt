@@ -27,6 +27,7 @@ if(ELBOW_BUILD_BENCHMARKS)
                                                ELBOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   target_link_libraries(bench_service PRIVATE elbow_service)
+  target_link_libraries(bench_live PRIVATE elbow_model)
 endif()
 
 # scripts/figures.py and the export files (.sto, .pvd/.vtu): pytest on Debian's python3 with
