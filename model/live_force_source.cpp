@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
+#include <system_error>
 #include <thread>
 
 #include "common/errors.hpp"
@@ -135,7 +136,12 @@ void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_
   if (std::thread::hardware_concurrency() < 2 || cached(0, theta_deg, alpha_b) || cached(1, theta_deg, alpha_t))
     return;  // live_values solves what is missing, one after the other
   // The future's destructor waits for the triceps, also when the biceps throws.
-  auto triceps = std::async(std::launch::async, [&] { return solve_muscle(1, theta_deg, alpha_t); });
+  std::future<MuscleState> triceps;
+  try {
+    triceps = std::async(std::launch::async, [&] { return solve_muscle(1, theta_deg, alpha_t); });
+  } catch (const std::system_error&) {
+    return;  // no thread to be had: one after the other
+  }
   const MuscleState b = solve_muscle(0, theta_deg, alpha_b);
   const MuscleState t = triceps.get();
   count(b, solves);
