@@ -148,8 +148,8 @@ void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_
   count(t, solves);
   // Both models have moved: a converged result is cached even when the other one failed.
   if (t.converged) keep(1, theta_deg, alpha_t, t);
-  keep(0, theta_deg, alpha_b, b);
-  keep(1, theta_deg, alpha_t, t);
+  keep(0, theta_deg, alpha_b, b);                   // throws if the biceps failed
+  if (!t.converged) keep(1, theta_deg, alpha_t, t);  // throws
 }
 
 eq::SurfaceSample LiveForceSource::live_sample(int muscle, double theta_deg, double alpha, int* solves) const {
