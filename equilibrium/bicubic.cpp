@@ -59,9 +59,8 @@ int AxisLocator::binary_search_cell(double x) const {
   return std::clamp(i, 0, last);
 }
 
-int AxisLocator::cell(double x) const {
+int AxisLocator::bucket_cell(double x) const {
   const int last = static_cast<int>(nodes_.size()) - 2;
-  if (uniform_) return std::clamp(static_cast<int>(std::floor((x - nodes_.front()) * inv_step_)), 0, last);
   if (!(x > nodes_.front() && x < nodes_.back())) return binary_search_cell(x);  // the ends, and NaN
   const auto b = static_cast<std::size_t>((x - nodes_.front()) * inv_bucket_);
   int i = bucket_cell_[std::min(b, bucket_cell_.size() - 1)];
@@ -134,17 +133,12 @@ BicubicSurface::BicubicSurface(const std::vector<double>& theta_deg, const std::
   }
 }
 
-SurfaceSample BicubicSurface::evaluate(double theta_deg, double alpha) const {
-  const auto& tn = theta_.nodes();
-  const auto& an = alpha_.nodes();
-  const bool inside = theta_deg >= tn.front() && theta_deg <= tn.back() && alpha >= an.front() && alpha <= an.back();
-  const double t = std::clamp(theta_deg, tn.front(), tn.back());
-  const double a = std::clamp(alpha, an.front(), an.back());
-  const int i = theta_.cell(t), j = alpha_.cell(a);
-  const double ht = tn[static_cast<std::size_t>(i + 1)] - tn[static_cast<std::size_t>(i)];
-  const double ha = an[static_cast<std::size_t>(j + 1)] - an[static_cast<std::size_t>(j)];
-  const double u = (t - tn[static_cast<std::size_t>(i)]) / ht;
-  const double v = (a - an[static_cast<std::size_t>(j)]) / ha;
+SurfaceSample BicubicSurface::evaluate(const AxisPoint& theta, double alpha) const {
+  const AxisPoint al = alpha_.locate(alpha);
+  const int i = theta.cell, j = al.cell;
+  const double ht = theta.width, ha = al.width;
+  const double u = theta.offset, v = al.offset;
+  const bool inside = theta.inside && al.inside;
   const Cell& cell = cells_[cell_index(i, j)];
   const auto& c = cell.a;
 

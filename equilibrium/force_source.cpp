@@ -43,10 +43,12 @@ TableForceSource TableForceSource::from_file(const std::string& path, std::optio
   return TableForceSource(read_table(path), std::move(expected_model_sha256));
 }
 
+// Every surface here is built on table.theta_deg: a probe's θ is located once for all of them.
 ForceSample TableForceSource::evaluate(double theta_deg, double alpha_b, double alpha_t) const {
   ForceSample s;
-  s.biceps = biceps_.evaluate(theta_deg, alpha_b);
-  s.triceps = triceps_.evaluate(theta_deg, alpha_t);
+  const AxisPoint theta = biceps_.locate_theta(theta_deg);
+  s.biceps = biceps_.evaluate(theta, alpha_b);
+  s.triceps = triceps_.evaluate(theta, alpha_t);
   s.levers = levers_.evaluate(theta_deg);
   if (!hash_ok_) s.biceps.trusted = s.triceps.trusted = false;
   return s;
@@ -55,8 +57,9 @@ ForceSample TableForceSource::evaluate(double theta_deg, double alpha_b, double 
 ForceSample TableForceSource::evaluate_with_hinge_moments(double theta_deg, double alpha_b, double alpha_t) const {
   if (!moments_) return ForceSource::evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t);
   ForceSample s = evaluate(theta_deg, alpha_b, alpha_t);
-  s.biceps_moment = (*moments_)[0].evaluate(theta_deg, alpha_b);
-  s.triceps_moment = (*moments_)[1].evaluate(theta_deg, alpha_t);
+  const AxisPoint theta = biceps_.locate_theta(theta_deg);
+  s.biceps_moment = (*moments_)[0].evaluate(theta, alpha_b);
+  s.triceps_moment = (*moments_)[1].evaluate(theta, alpha_t);
   if (!hash_ok_) s.biceps_moment.trusted = s.triceps_moment.trusted = false;
   s.has_hinge_moments = true;
   return s;

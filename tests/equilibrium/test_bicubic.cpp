@@ -2,7 +2,9 @@
 // finite differences, C¹ continuity across cell edges, and the trust flags.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "equilibrium/bicubic.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -114,6 +116,61 @@ TEST(LeverArms, SampledModelGeometryIsC1AndReproducesSamples) {
   // A quadratic is reproduced exactly by the three-point slopes.
   EXPECT_NEAR(sampled.evaluate(57.47).triceps_mm, poly.evaluate(57.47).triceps_mm, 1e-10);
   EXPECT_NEAR(sampled.evaluate(57.47).d_triceps_mm_per_deg, poly.evaluate(57.47).d_triceps_mm_per_deg, 1e-10);
+}
+
+// The cell a binary search gives: the reference the locator must agree with everywhere.
+int searched_cell(const std::vector<double>& nodes, double x) {
+  const auto i = std::upper_bound(nodes.begin(), nodes.end(), x) - nodes.begin() - 1;
+  return static_cast<int>(std::clamp<long>(i, 0, static_cast<long>(nodes.size()) - 2));
+}
+
+// Uniform axes as tables write them (decimal text, i·h, a + (b − a)·i/n) and the paper's
+// non-uniform triceps axis; probes at every node, an ulp either side, midpoints and beyond.
+std::vector<std::vector<double>> test_axes() {
+  std::vector<std::vector<double>> axes(5);
+  axes[0] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  for (int i = 0; i <= 10; ++i) axes[1].push_back(i * 0.1);
+  for (int i = 0; i <= 36; ++i) axes[2].push_back(-3.0 + 10.0 * i / 36.0);
+  for (int i = 0; i <= 140; ++i) axes[3].push_back(10.0 + i);
+  axes[4] = paper_table().triceps.alpha;
+  return axes;
+}
+
+std::vector<double> probes_of(const std::vector<double>& nodes) {
+  std::vector<double> xs{nodes.front() - 1.0, nodes.back() + 1.0};
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    xs.push_back(nodes[k]);
+    xs.push_back(std::nextafter(nodes[k], -HUGE_VAL));
+    xs.push_back(std::nextafter(nodes[k], HUGE_VAL));
+    if (k + 1 < nodes.size()) xs.push_back(0.5 * (nodes[k] + nodes[k + 1]));
+  }
+  return xs;
+}
+
+TEST(AxisLocator, CellIsTheBinarySearchsAtNodesTheirNeighboursAndBeyond) {
+  for (const auto& nodes : test_axes()) {
+    const AxisLocator axis(nodes);
+    for (const double x : probes_of(nodes))
+      ASSERT_EQ(axis.cell(x), searched_cell(nodes, x)) << "x = " << x << " on [" << nodes.front() << ", " << nodes.back()
+                                                       << "] with " << nodes.size() << " nodes";
+    EXPECT_EQ(axis.cell(nodes.back()), static_cast<int>(nodes.size()) - 2);  // the last node closes the last cell
+  }
+}
+
+TEST(AxisLocator, LocateClampsAndGivesTheOffsetInTheCell) {
+  for (const auto& nodes : test_axes()) {
+    const AxisLocator axis(nodes);
+    for (const double x : probes_of(nodes)) {
+      const AxisPoint p = axis.locate(x);
+      const double xc = std::clamp(x, nodes.front(), nodes.back());
+      const auto c = static_cast<std::size_t>(searched_cell(nodes, xc));
+      EXPECT_EQ(p.inside, x >= nodes.front() && x <= nodes.back());
+      EXPECT_EQ(p.x, xc);
+      ASSERT_EQ(p.cell, static_cast<int>(c));
+      EXPECT_EQ(p.width, nodes[c + 1] - nodes[c]);
+      EXPECT_EQ(p.offset, (xc - nodes[c]) / (nodes[c + 1] - nodes[c]));
+    }
+  }
 }
 
 }  // namespace
