@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <new>
+#include <type_traits>
 
 #include "equilibrium/root_solvers.hpp"
 #include "common/domain.hpp"
@@ -121,6 +123,14 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
 struct LastProbe {
   double x = std::numeric_limits<double>::quiet_NaN();  // NaN: none yet (never equal)
   Engine::MomentState m{};
+  // The state is built where it is kept (placement new of the prvalue), not assigned from a
+  // temporary: copying its few hundred bytes at every probe cost about a tenth of a solve.
+  template <typename StateAt>
+  const Engine::MomentState& take(double x_probe, const StateAt& state_at) {
+    static_assert(std::is_trivially_destructible_v<Engine::MomentState>);
+    x = x_probe;
+    return *::new (static_cast<void*>(&m)) Engine::MomentState(state_at(x_probe));
+  }
   template <typename StateAt>
   Engine::MomentState at(double x_answer, const StateAt& state_at) const {
     return x_answer == x ? m : state_at(x_answer);
@@ -213,10 +223,11 @@ Engine Engine::from_table(const std::string& path, std::optional<std::string> ex
 
 Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alpha_t, double force_N,
                                    MomentMode mode) const {
-  MomentState m;
+  if (mode == MomentMode::continuum) require_moment_data(mode);
+  // forces is initialised by the source's call itself, not copied: this runs at every probe.
+  MomentState m{.forces = mode == MomentMode::continuum ? source_->evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t)
+                                                        : source_->evaluate(theta_deg, alpha_b, alpha_t)};
   if (mode == MomentMode::continuum) {
-    require_moment_data(mode);
-    m.forces = source_->evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t);
     const auto& MB = m.forces.biceps_moment;
     const auto& MT = m.forces.triceps_moment;
     m.biceps_moment_Nmm = MB.value;
@@ -226,7 +237,6 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
     m.dM_dalpha_t = MT.d_dalpha;
     m.error_estimate_Nmm = std::abs(MB.error_estimate) + std::abs(MT.error_estimate);
   } else {
-    m.forces = source_->evaluate(theta_deg, alpha_b, alpha_t);
     const auto& B = m.forces.biceps;
     const auto& T = m.forces.triceps;
     const auto& l = m.forces.levers;
@@ -298,9 +308,8 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, o.moment, tally); };
   LastProbe last;
   const ProbeFn f = [&](double th) {
-    last.m = state_at(th);
-    last.x = th;
-    return Probe{last.m.moment_Nmm, last.m.dM_dtheta_per_deg, last.m.forces.trusted()};
+    const auto& m = last.take(th, state_at);
+    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
@@ -347,9 +356,8 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   };
   LastProbe last;
   const ProbeFn f = [&](double alpha) {
-    last.m = state_at(alpha);
-    last.x = alpha;
-    return Probe{last.m.moment_Nmm, solve_b ? last.m.dM_dalpha_b : last.m.dM_dalpha_t, last.m.forces.trusted()};
+    const auto& m = last.take(alpha, state_at);
+    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots, o.first_slope);

@@ -186,8 +186,8 @@ class Engine final : public EquilibriumSolver {
   // M and its derivatives at one state (docs/model.md §1, or the continuum balance), for tests and
   // tools. Throws InputError for continuum on a source without hinge moments.
   struct MomentState {
-    double moment_Nmm, dM_dtheta_per_deg, dM_dalpha_b, dM_dalpha_t, error_estimate_Nmm;
-    double biceps_moment_Nmm, triceps_moment_Nmm;  // each muscle's share of moment_Nmm
+    double moment_Nmm = 0.0, dM_dtheta_per_deg = 0.0, dM_dalpha_b = 0.0, dM_dalpha_t = 0.0, error_estimate_Nmm = 0.0;
+    double biceps_moment_Nmm = 0.0, triceps_moment_Nmm = 0.0;  // each muscle's share of moment_Nmm
     ForceSample forces;
   };
   MomentState moment(double theta_deg, double alpha_b, double alpha_t, double force_N,

@@ -44,12 +44,13 @@ TableForceSource TableForceSource::from_file(const std::string& path, std::optio
 }
 
 // Every surface here is built on table.theta_deg: a probe's θ is located once for all of them.
+// The members are initialised by the calls themselves, not assigned from copies: a solve
+// evaluates the source at every probe.
 ForceSample TableForceSource::evaluate(double theta_deg, double alpha_b, double alpha_t) const {
-  ForceSample s;
   const AxisPoint theta = biceps_.locate_theta(theta_deg);
-  s.biceps = biceps_.evaluate(theta, alpha_b);
-  s.triceps = triceps_.evaluate(theta, alpha_t);
-  s.levers = levers_.evaluate(theta_deg);
+  ForceSample s{.biceps = biceps_.evaluate(theta, alpha_b),
+                .triceps = triceps_.evaluate(theta, alpha_t),
+                .levers = levers_.evaluate(theta_deg)};
   if (!hash_ok_) s.biceps.trusted = s.triceps.trusted = false;
   return s;
 }

@@ -23,7 +23,7 @@ struct ForceSample {
   // The continuum moment's data (docs/equilibrium.md, "Continuum moment"): each muscle's
   // hinge moment M_B(θ, α_B), M_T(θ, α_T), N·mm, the moment of its insertion reactions about
   // the hinge axis. Filled only by evaluate_with_hinge_moments (has_hinge_moments true).
-  SurfaceSample biceps_moment, triceps_moment;
+  SurfaceSample biceps_moment{}, triceps_moment{};
   bool has_hinge_moments = false;
   // Provenance: true where that muscle's force came from a live FE solve rather than the
   // table; fe_solves counts the FE solves this evaluation ran (0 for table data or a
