@@ -2,9 +2,12 @@
 // (on the table, or the table with live-FE fallback) and eq::PredictorCorrector (--live).
 // Exit codes (via main): 0 converged, 2 bad input (InputError), 3 not converged or untrusted.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <functional>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -210,8 +213,23 @@ void solve_rows(std::size_t begin, std::size_t end, BatchFormat format, const So
   }
 }
 
+// One block's rows split over parts.size() threads, each formatting its share into its part.
+template <typename Solve>
+void solve_block(std::size_t begin, std::size_t rows, BatchFormat format, const Solve& solve,
+                 std::vector<BatchPart>& parts) {
+  const std::size_t n = parts.size();
+  auto share = [&](std::size_t k) { solve_rows(begin + rows * k / n, begin + rows * (k + 1) / n, format, solve, parts[k]); };
+  std::vector<std::thread> helpers;
+  for (std::size_t k = 1; k < n; ++k) helpers.emplace_back(share, k);
+  share(0);
+  for (auto& t : helpers) t.join();
+}
+
 // Rows are solved and formatted a block at a time and written in row order. On a table-only
 // backend (the engine is const, the table read-only) each block is split over the cores.
+// A block is written while the next one is solved: the write (the kernel copying the lines
+// into the page cache) took a third of a JSON batch's wall time, with all cores but one idle.
+// The two blocks' buffers alternate, so their pages are faulted in once.
 template <typename Solve>
 void run_batch(const CsvTable& csv, const CommonFlags& f, const BatchFlags& b, bool table_only, Solve&& solve) {
   constexpr std::size_t kBlockRows = 16384;
@@ -220,23 +238,38 @@ void run_batch(const CsvTable& csv, const CommonFlags& f, const BatchFlags& b, b
   if (format != BatchFormat::json) out.write(std::string(kCsvColumns) + "\n");
   const std::size_t threads =
       table_only && csv.size() >= 2 * kBlockRows ? std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 8) : 1;
-  std::vector<BatchPart> parts(threads);
-  BatchTally tally;
-  for (std::size_t begin = 0; begin < csv.size(); begin += kBlockRows) {
-    const std::size_t rows = std::min(kBlockRows, csv.size() - begin);
-    auto share = [&](std::size_t k) { solve_rows(begin + rows * k / threads, begin + rows * (k + 1) / threads, format, solve, parts[k]); };
-    std::vector<std::thread> helpers;
-    for (std::size_t k = 1; k < threads; ++k) helpers.emplace_back(share, k);
-    share(0);
-    for (auto& t : helpers) t.join();
+  std::array<std::vector<BatchPart>, 2> blocks{std::vector<BatchPart>(threads), std::vector<BatchPart>(threads)};
+  // Room for a block's lines from the start: grown by doubling, each buffer was copied and
+  // faulted in twice its size. Pages not written are never touched.
+  const std::size_t line_bytes = format == BatchFormat::json ? 1024 : 256;
+  const std::size_t part_rows = std::min(kBlockRows, csv.size()) / threads + 1;
+  for (std::size_t k = 0; k < (csv.size() > kBlockRows ? 2 : 1); ++k)
+    for (BatchPart& p : blocks[k]) p.lines.reserve(part_rows * line_bytes);
+  auto write_block = [&out](std::vector<BatchPart>& parts) {
     for (BatchPart& p : parts) {
-      if (p.error) std::rethrow_exception(p.error);
       out.write(p.lines);
       p.lines.clear();
+    }
+  };
+  std::future<void> writing;  // the previous block's write; declared after out, so finished before out closes
+  BatchTally tally;
+  for (std::size_t begin = 0, k = 0; begin < csv.size(); begin += kBlockRows, k ^= 1) {
+    std::vector<BatchPart>& parts = blocks[k];
+    solve_block(begin, std::min(kBlockRows, csv.size() - begin), format, solve, parts);
+    if (writing.valid()) writing.get();  // rethrows its write error
+    const auto failed = std::find_if(parts.begin(), parts.end(), [](const BatchPart& p) { return p.error != nullptr; });
+    if (failed != parts.end()) {
+      // The lines before the failure are written, as when every block was written in turn.
+      for (auto p = parts.begin(); p != failed; ++p) out.write(p->lines);
+      std::rethrow_exception(failed->error);
+    }
+    for (BatchPart& p : parts) {
       tally.add(p.tally);
       p.tally = {};
     }
+    writing = std::async(std::launch::async, write_block, std::ref(parts));
   }
+  if (writing.valid()) writing.get();
   out.commit();
   tally.finish(csv.size());
 }
