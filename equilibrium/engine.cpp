@@ -131,9 +131,10 @@ struct LastProbe {
     x = x_probe;
     return *::new (static_cast<void*>(&m)) Engine::MomentState(state_at(x_probe));
   }
+  // The state at the answer: the last probe's, or evaluated into the slot when it is not there.
   template <typename StateAt>
-  Engine::MomentState at(double x_answer, const StateAt& state_at) const {
-    return x_answer == x ? m : state_at(x_answer);
+  const Engine::MomentState& at(double x_answer, const StateAt& state_at) {
+    return x_answer == x ? m : take(x_answer, state_at);
   }
 };
 
@@ -273,7 +274,9 @@ Engine::MomentState Engine::moment_counted(double theta_deg, double alpha_b, dou
   return m;
 }
 
-Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
+// In place: an Answer (strings, vectors, a few hundred bytes) moved in and out of here at
+// every query was measurable in a batch.
+void Engine::finish(Answer& a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
   a.source = tally.live_samples == 0 ? source_->name() : kSourceLive;
   a.fe_solves = tally.fe_solves;
   a.wall_s = now_s() - start_s;
@@ -284,7 +287,6 @@ Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& 
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
                        "a model hash mismatch) and no live FE model falls back there (give --model FILE.toml without "
                        "--no-live-fallback, or --allow-untrusted to answer anyway)");
-  return a;
 }
 
 Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
@@ -323,12 +325,13 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
   a.theta_deg = r.x;
-  const auto m = last.at(r.x, state_at);
+  const auto& m = last.at(r.x, state_at);
   a.slope = m.dM_dtheta_per_deg;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
@@ -370,12 +373,13 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   a.force_N = q.force_N;
   (solve_b ? a.alpha_b : a.alpha_t) = r.x;
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
-  const auto m = last.at(r.x, state_at);
+  const auto& m = last.at(r.x, state_at);
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
@@ -407,7 +411,8 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
                     ? "the table has no force or hinge-moment data at this state (a NaN hole in the stencil)"
                     : "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 SolveOptions series_step_options(SolveOptions o, double prev) {

@@ -204,7 +204,7 @@ class Engine final : public EquilibriumSolver {
  private:
   MomentState moment_counted(double theta_deg, double alpha_b, double alpha_t, double force_N, MomentMode mode,
                              SourceTally& tally) const;
-  Answer finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const;
+  void finish(Answer& a, const SolveOptions& options, const SourceTally& tally, double start_s) const;
   std::shared_ptr<const ForceSource> source_;
 };
 
