@@ -227,9 +227,9 @@ void solve_block(std::size_t begin, std::size_t rows, BatchFormat format, const 
 
 // Rows are solved and formatted a block at a time and written in row order. On a table-only
 // backend (the engine is const, the table read-only) each block is split over the cores.
-// A block is written while the next one is solved: the write (the kernel copying the lines
-// into the page cache) took a third of a JSON batch's wall time, with all cores but one idle.
-// The two blocks' buffers alternate, so their pages are faulted in once.
+// A block is written while the next one is solved: the write (mostly the kernel copying the
+// lines into the page cache) used to leave the solving threads idle; 135 MB of JSON lines
+// for 2·10⁵ queries. The two blocks' buffers alternate, so their pages are faulted in once.
 template <typename Solve>
 void run_batch(const CsvTable& csv, const CommonFlags& f, const BatchFlags& b, bool table_only, Solve&& solve) {
   constexpr std::size_t kBlockRows = 16384;
