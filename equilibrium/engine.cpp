@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <new>
+#include <type_traits>
 
 #include "equilibrium/root_solvers.hpp"
 #include "common/domain.hpp"
@@ -121,9 +123,18 @@ RootResult run_method(Method method, const ProbeFn& f, double x_aux, double x_st
 struct LastProbe {
   double x = std::numeric_limits<double>::quiet_NaN();  // NaN: none yet (never equal)
   Engine::MomentState m{};
+  // The state is built where it is kept (placement new of the prvalue), not assigned from a
+  // temporary: copying its few hundred bytes at every probe cost about a tenth of a solve.
   template <typename StateAt>
-  Engine::MomentState at(double x_answer, const StateAt& state_at) const {
-    return x_answer == x ? m : state_at(x_answer);
+  const Engine::MomentState& take(double x_probe, const StateAt& state_at) {
+    static_assert(std::is_trivially_destructible_v<Engine::MomentState>);
+    x = x_probe;
+    return *::new (static_cast<void*>(&m)) Engine::MomentState(state_at(x_probe));
+  }
+  // The state at the answer: the last probe's, or evaluated into the slot when it is not there.
+  template <typename StateAt>
+  const Engine::MomentState& at(double x_answer, const StateAt& state_at) {
+    return x_answer == x ? m : take(x_answer, state_at);
   }
 };
 
@@ -213,10 +224,11 @@ Engine Engine::from_table(const std::string& path, std::optional<std::string> ex
 
 Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alpha_t, double force_N,
                                    MomentMode mode) const {
-  MomentState m;
+  if (mode == MomentMode::continuum) require_moment_data(mode);
+  // forces is initialised by the source's call itself, not copied: this runs at every probe.
+  MomentState m{.forces = mode == MomentMode::continuum ? source_->evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t)
+                                                        : source_->evaluate(theta_deg, alpha_b, alpha_t)};
   if (mode == MomentMode::continuum) {
-    require_moment_data(mode);
-    m.forces = source_->evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t);
     const auto& MB = m.forces.biceps_moment;
     const auto& MT = m.forces.triceps_moment;
     m.biceps_moment_Nmm = MB.value;
@@ -226,7 +238,6 @@ Engine::MomentState Engine::moment(double theta_deg, double alpha_b, double alph
     m.dM_dalpha_t = MT.d_dalpha;
     m.error_estimate_Nmm = std::abs(MB.error_estimate) + std::abs(MT.error_estimate);
   } else {
-    m.forces = source_->evaluate(theta_deg, alpha_b, alpha_t);
     const auto& B = m.forces.biceps;
     const auto& T = m.forces.triceps;
     const auto& l = m.forces.levers;
@@ -263,7 +274,9 @@ Engine::MomentState Engine::moment_counted(double theta_deg, double alpha_b, dou
   return m;
 }
 
-Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
+// In place: an Answer (strings, vectors, a few hundred bytes) moved in and out of here at
+// every query was measurable in a batch.
+void Engine::finish(Answer& a, const SolveOptions& options, const SourceTally& tally, double start_s) const {
   a.source = tally.live_samples == 0 ? source_->name() : kSourceLive;
   a.fe_solves = tally.fe_solves;
   a.wall_s = now_s() - start_s;
@@ -274,7 +287,6 @@ Answer Engine::finish(Answer a, const SolveOptions& options, const SourceTally& 
                        " relies on untrusted table data (outside the grid, a non-converged node in the stencil, or "
                        "a model hash mismatch) and no live FE model falls back there (give --model FILE.toml without "
                        "--no-live-fallback, or --allow-untrusted to answer anyway)");
-  return a;
 }
 
 Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
@@ -298,9 +310,8 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   const auto state_at = [&](double th) { return moment_counted(th, q.alpha_b, q.alpha_t, q.force_N, o.moment, tally); };
   LastProbe last;
   const ProbeFn f = [&](double th) {
-    last.m = state_at(th);
-    last.x = th;
-    return Probe{last.m.moment_Nmm, last.m.dM_dtheta_per_deg, last.m.forces.trusted()};
+    const auto& m = last.take(th, state_at);
+    return Probe{m.moment_Nmm, m.dM_dtheta_per_deg, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   // Secant: θ⁽⁰⁾ auxiliary, θ⁽¹⁾ first iterate (paper §2.6.1); the others start at θ⁽⁰⁾.
@@ -314,12 +325,13 @@ Answer Engine::forward(const ForwardQuery& q, const SolveOptions& o) const {
   a.alpha_t = q.alpha_t;
   a.force_N = q.force_N;
   a.theta_deg = r.x;
-  const auto m = last.at(r.x, state_at);
+  const auto& m = last.at(r.x, state_at);
   a.slope = m.dM_dtheta_per_deg;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, rr.slope < 0.0, rr.trusted});
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
@@ -347,9 +359,8 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   };
   LastProbe last;
   const ProbeFn f = [&](double alpha) {
-    last.m = state_at(alpha);
-    last.x = alpha;
-    return Probe{last.m.moment_Nmm, solve_b ? last.m.dM_dalpha_b : last.m.dM_dalpha_t, last.m.forces.trusted()};
+    const auto& m = last.take(alpha, state_at);
+    return Probe{m.moment_Nmm, solve_b ? m.dM_dalpha_b : m.dM_dalpha_t, m.forces.trusted()};
   };
   std::vector<RootResult> roots;
   const RootResult r = run_method(o.method, f, alpha0, alpha1, nodes, ro, &roots, o.first_slope);
@@ -362,12 +373,13 @@ Answer Engine::inverse(const InverseQuery& q, const SolveOptions& o) const {
   a.force_N = q.force_N;
   (solve_b ? a.alpha_b : a.alpha_t) = r.x;
   (solve_b ? a.alpha_t : a.alpha_b) = q.alpha_other;
-  const auto m = last.at(r.x, state_at);
+  const auto& m = last.at(r.x, state_at);
   a.slope = solve_b ? m.dM_dalpha_b : m.dM_dalpha_t;
   record_solve(a, o, r, m, state_at);
   for (const auto& rr : roots)
     if (rr.converged) a.roots.push_back({rr.x, rr.moment_Nmm, rr.slope, false, rr.trusted});
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
@@ -399,7 +411,8 @@ Answer Engine::state(const StateQuery& q, const SolveOptions& o) const {
                     ? "the table has no force or hinge-moment data at this state (a NaN hole in the stencil)"
                     : "the table has no force data at this state (a NaN hole in the stencil)";
   a.error_estimate = m.error_estimate_Nmm / std::abs(l.force_mm);  // δF = δM / |l_F|
-  return finish(std::move(a), o, tally, start_s);
+  finish(a, o, tally, start_s);
+  return a;
 }
 
 SolveOptions series_step_options(SolveOptions o, double prev) {
