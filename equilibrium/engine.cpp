@@ -128,8 +128,10 @@ struct LastProbe {
   template <typename StateAt>
   const Engine::MomentState& take(double x_probe, const StateAt& state_at) {
     static_assert(std::is_trivially_destructible_v<Engine::MomentState>);
+    x = std::numeric_limits<double>::quiet_NaN();  // the slot holds no probe if state_at throws
+    const Engine::MomentState& built = *::new (static_cast<void*>(&m)) Engine::MomentState(state_at(x_probe));
     x = x_probe;
-    return *::new (static_cast<void*>(&m)) Engine::MomentState(state_at(x_probe));
+    return built;
   }
   // The state at the answer: the last probe's, or evaluated into the slot when it is not there.
   template <typename StateAt>
