@@ -220,7 +220,12 @@ void solve_block(std::size_t begin, std::size_t rows, BatchFormat format, const 
   const std::size_t n = parts.size();
   auto share = [&](std::size_t k) { solve_rows(begin + rows * k / n, begin + rows * (k + 1) / n, format, solve, parts[k]); };
   std::vector<std::thread> helpers;
-  for (std::size_t k = 1; k < n; ++k) helpers.emplace_back(share, k);
+  try {
+    for (std::size_t k = 1; k < n; ++k) helpers.emplace_back(share, k);
+  } catch (...) {  // a thread that could not start: the started ones are joined, not terminated
+    for (auto& t : helpers) t.join();
+    throw;
+  }
   share(0);
   for (auto& t : helpers) t.join();
 }

@@ -43,7 +43,9 @@ class AxisLocator {
   int cell(double x) const {
     if (!uniform_) return bucket_cell(x);
     const int last = static_cast<int>(nodes_.size()) - 2;
-    int i = std::clamp(static_cast<int>(std::floor((x - nodes_.front()) * inv_step_)), 0, last);
+    // Clamped as a double: the cast of NaN or of a value beyond int is undefined.
+    const double f = std::floor((x - nodes_.front()) * inv_step_);
+    int i = f >= 0.0 ? (f < last ? static_cast<int>(f) : last) : 0;
     // The product rounds, and the nodes are uniform only to 1e-12: within an ulp of a node
     // the floor can be one cell off. One step puts it where the binary search would.
     if (i > 0 && x < nodes_[static_cast<std::size_t>(i)])

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <future>
+#include <optional>
 #include <system_error>
 #include <thread>
+#include <tuple>
 
 #include "common/errors.hpp"
 #include "model/attachment_lever_arms.hpp"
@@ -132,24 +135,43 @@ LiveForceSource::LiveValues LiveForceSource::keep(int muscle, double theta_deg, 
   return v;
 }
 
-void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const {
-  if (std::thread::hardware_concurrency() < 2 || cached(0, theta_deg, alpha_b) || cached(1, theta_deg, alpha_t))
-    return;  // live_values solves what is missing, one after the other
-  // The future's destructor waits for the triceps, also when the biceps throws.
-  std::future<MuscleState> triceps;
+// One muscle's solve, or what it threw.
+struct LiveForceSource::Attempt {
+  std::optional<MuscleState> state;
+  std::exception_ptr error;
+};
+
+LiveForceSource::Attempt LiveForceSource::attempt(int muscle, double theta_deg, double alpha) const {
   try {
-    triceps = std::async(std::launch::async, [&] { return solve_muscle(1, theta_deg, alpha_t); });
-  } catch (const std::system_error&) {
-    return;  // no thread to be had: one after the other
+    return {solve_muscle(muscle, theta_deg, alpha), nullptr};
+  } catch (...) {
+    return {std::nullopt, std::current_exception()};
   }
-  const MuscleState b = solve_muscle(0, theta_deg, alpha_b);
-  const MuscleState t = triceps.get();
-  count(b, solves);
-  count(t, solves);
-  // Both models have moved: a converged result is cached even when the other one failed.
-  if (t.converged) keep(1, theta_deg, alpha_t, t);
-  keep(0, theta_deg, alpha_b, b);                   // throws if the biceps failed
-  if (!t.converged) keep(1, theta_deg, alpha_t, t);  // throws
+}
+
+void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const {
+  if (cached(0, theta_deg, alpha_b) || cached(1, theta_deg, alpha_t)) return;  // live_values solves the other
+  std::future<Attempt> triceps;  // its destructor waits, whatever happens below
+  if (std::thread::hardware_concurrency() >= 2) {
+    try {
+      triceps = std::async(std::launch::async, [&] { return attempt(1, theta_deg, alpha_t); });
+    } catch (const std::system_error&) {
+      // no thread to be had: the triceps is solved after the biceps
+    }
+  }
+  const Attempt b = attempt(0, theta_deg, alpha_b);
+  const Attempt t = triceps.valid() ? triceps.get() : attempt(1, theta_deg, alpha_t);
+  // Both models have moved, in turn or at once alike: every solve is counted and every
+  // converged one cached before a failure is reported, the biceps' first.
+  for (const auto& [muscle, alpha, a] : {std::tuple{0, alpha_b, &b}, std::tuple{1, alpha_t, &t}})
+    if (a->state) {
+      count(*a->state, solves);
+      if (a->state->converged) keep(muscle, theta_deg, alpha, *a->state);
+    }
+  for (const auto& [muscle, alpha, a] : {std::tuple{0, alpha_b, &b}, std::tuple{1, alpha_t, &t}}) {
+    if (a->error) std::rethrow_exception(a->error);
+    if (!a->state->converged) keep(muscle, theta_deg, alpha, *a->state);  // throws NotConverged
+  }
 }
 
 eq::SurfaceSample LiveForceSource::live_sample(int muscle, double theta_deg, double alpha, int* solves) const {

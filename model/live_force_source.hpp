@@ -21,7 +21,8 @@
 //
 // When a sample needs both muscles solved live, the two solves run at once on two threads
 // (each muscle has its own FE model, and each model solves the same sequence as one after the
-// other would, so the numbers do not change); on a one-core machine they run in turn.
+// other would, so the numbers do not change); on a one-core machine they run in turn. Either
+// way both are solved before a failure of one is reported.
 //
 // Not thread-safe: evaluate() is const as the ForceSource interface asks, but advances the
 // FE models. Use one source per thread.
@@ -72,8 +73,11 @@ class LiveForceSource final : public eq::ForceSource {
   // One muscle's force and hinge moment at (θ, α) from the cache or a live solve; counts the
   // solve in *solves.
   LiveValues live_values(int muscle, double theta_deg, double alpha, int* solves) const;
-  // Solves both muscles where neither is cached, at once (see above); throws as live_values.
+  // Solves both muscles where neither is cached, at once (see above), and only then reports a
+  // failure: the same models end in the same states on any number of cores. Throws as live_values.
   void solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const;
+  struct Attempt;
+  Attempt attempt(int muscle, double theta_deg, double alpha) const;
   // One muscle's FE solve; touches nothing but that muscle's model.
   MuscleState solve_muscle(int muscle, double theta_deg, double alpha) const;
   void count(const MuscleState& s, int* solves) const;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "equilibrium/bicubic.hpp"
@@ -154,6 +155,20 @@ TEST(AxisLocator, CellIsTheBinarySearchsAtNodesTheirNeighboursAndBeyond) {
       ASSERT_EQ(axis.cell(x), searched_cell(nodes, x)) << "x = " << x << " on [" << nodes.front() << ", " << nodes.back()
                                                        << "] with " << nodes.size() << " nodes";
     EXPECT_EQ(axis.cell(nodes.back()), static_cast<int>(nodes.size()) - 2);  // the last node closes the last cell
+  }
+}
+
+// Far outside any int's range and NaN: an end cell, never an undefined conversion.
+TEST(AxisLocator, HugeAndNanCoordinatesGiveAnEndCell) {
+  for (const auto& nodes : test_axes()) {
+    const AxisLocator axis(nodes);
+    const int last = static_cast<int>(nodes.size()) - 2;
+    EXPECT_EQ(axis.cell(1e300), last);
+    EXPECT_EQ(axis.cell(-1e300), 0);
+    EXPECT_EQ(axis.cell(HUGE_VAL), last);
+    EXPECT_EQ(axis.cell(-HUGE_VAL), 0);
+    const int at_nan = axis.cell(std::numeric_limits<double>::quiet_NaN());
+    EXPECT_TRUE(at_nan == 0 || at_nan == last) << at_nan;
   }
 }
 

@@ -11,7 +11,6 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
-#include <thread>
 
 #include "equilibrium/engine.hpp"
 #include "equilibrium/lever_arms.hpp"
@@ -266,8 +265,8 @@ TEST(LiveForceSource, FailedLiveSolveIsAnErrorNeverData) {
   const eq::ForceTable paper = eq::import_paper_csv(std::string(ELBOW_TEST_DATA) + "/paper_force_tables.csv");
   LiveForceSource live(paper, m, LiveForceSource::Mode::fallback);
   EXPECT_THROW(live.evaluate(kTheta, kAlphaB, kAlphaT), NotConverged);
-  // Solved at once, both failed solves count; one after the other, the first failure ends it.
-  EXPECT_EQ(live.fe_solves(), std::thread::hardware_concurrency() >= 2 ? 2 : 1);
+  // Both muscles were solved before the failure was reported, on any number of cores.
+  EXPECT_EQ(live.fe_solves(), 2);
   const eq::Engine engine(std::shared_ptr<const eq::ForceSource>(&live, [](const eq::ForceSource*) {}));
   EXPECT_THROW(engine.state({kTheta, kAlphaB, kAlphaT}, {}), NotConverged);
 }
