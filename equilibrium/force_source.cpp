@@ -47,7 +47,11 @@ TableForceSource TableForceSource::from_file(const std::string& path, std::optio
 // The members are initialised by the calls themselves, not assigned from copies: a solve
 // evaluates the source at every probe.
 ForceSample TableForceSource::evaluate(double theta_deg, double alpha_b, double alpha_t) const {
-  const AxisPoint theta = biceps_.locate_theta(theta_deg);
+  return forces_at(biceps_.locate_theta(theta_deg), theta_deg, alpha_b, alpha_t);
+}
+
+ForceSample TableForceSource::forces_at(const AxisPoint& theta, double theta_deg, double alpha_b,
+                                        double alpha_t) const {
   ForceSample s{.biceps = biceps_.evaluate(theta, alpha_b),
                 .triceps = triceps_.evaluate(theta, alpha_t),
                 .levers = levers_.evaluate(theta_deg)};
@@ -57,8 +61,8 @@ ForceSample TableForceSource::evaluate(double theta_deg, double alpha_b, double 
 
 ForceSample TableForceSource::evaluate_with_hinge_moments(double theta_deg, double alpha_b, double alpha_t) const {
   if (!moments_) return ForceSource::evaluate_with_hinge_moments(theta_deg, alpha_b, alpha_t);
-  ForceSample s = evaluate(theta_deg, alpha_b, alpha_t);
   const AxisPoint theta = biceps_.locate_theta(theta_deg);
+  ForceSample s = forces_at(theta, theta_deg, alpha_b, alpha_t);
   s.biceps_moment = (*moments_)[0].evaluate(theta, alpha_b);
   s.triceps_moment = (*moments_)[1].evaluate(theta, alpha_t);
   if (!hash_ok_) s.biceps_moment.trusted = s.triceps_moment.trusted = false;

@@ -71,6 +71,9 @@ class TableForceSource final : public ForceSource {
   const std::string& model_sha256() const { return model_sha256_; }
 
  private:
+  // evaluate() at a θ already located on the table's θ axis.
+  ForceSample forces_at(const AxisPoint& theta, double theta_deg, double alpha_b, double alpha_t) const;
+
   BicubicSurface biceps_;
   BicubicSurface triceps_;
   std::optional<std::array<BicubicSurface, 2>> moments_;  // biceps, triceps hinge moments; none without the data
