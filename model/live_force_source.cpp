@@ -1,6 +1,7 @@
 #include "model/live_force_source.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -163,12 +164,13 @@ void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_
   const Attempt t = triceps.valid() ? triceps.get() : attempt(1, theta_deg, alpha_t);
   // Both models have moved, in turn or at once alike: every solve is counted and every
   // converged one cached before a failure is reported, the biceps' first.
-  for (const auto& [muscle, alpha, a] : {std::tuple{0, alpha_b, &b}, std::tuple{1, alpha_t, &t}})
+  const std::array sides{std::tuple{0, alpha_b, &b}, std::tuple{1, alpha_t, &t}};
+  for (const auto& [muscle, alpha, a] : sides)
     if (a->state) {
       count(*a->state, solves);
       if (a->state->converged) keep(muscle, theta_deg, alpha, *a->state);
     }
-  for (const auto& [muscle, alpha, a] : {std::tuple{0, alpha_b, &b}, std::tuple{1, alpha_t, &t}}) {
+  for (const auto& [muscle, alpha, a] : sides) {
     if (a->error) std::rethrow_exception(a->error);
     if (!a->state->converged) keep(muscle, theta_deg, alpha, *a->state);  // throws NotConverged
   }
