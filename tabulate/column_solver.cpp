@@ -154,6 +154,7 @@ class ColumnSolver::SegmentWalk {
     for_each_unreached(1, [&](Held& h, std::size_t w, std::size_t j) {
       std::size_t below = j - 1;
       while (below > 0 && h.state[w][below].size() == 0) --below;
+      if (MuscleState s; take_contact_free(h, w, j, s)) return keep_if_converged(h, w, j, s);
       if (h.state[w][below].size() == 0) return;  // nothing converged below
       // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
       // resumed after some of its columns were emitted holds only the rest, and its ascents
@@ -169,6 +170,7 @@ class ColumnSolver::SegmentWalk {
   // this too is emitted as not converged.
   void solve_cold() {
     for_each_unreached(0, [&](Held& h, std::size_t w, std::size_t j) {
+      if (MuscleState s; take_contact_free(h, w, j, s)) return keep_if_converged(h, w, j, s);
       if (!walkers_[w]->start()) return;
       keep_if_converged(h, w, j, solve_node(w, Approach::cold, h.column.theta_index, j, h.theta_deg));
     });
@@ -207,6 +209,23 @@ class ColumnSolver::SegmentWalk {
     return owner_.node_solver_->solve(walkers_[w]->model, approach, theta_index, j, theta, alpha_[j]);
   }
 
+  // A contact solution that touches no bone (no active contact point, so not a single
+  // contact term) solves the equations without contact as well.
+  static bool touches_no_bone(const MuscleState& s) { return s.converged && s.contact_normal_integral_N == 0.0; }
+
+  // The companion (walker 1) at a node whose contact solution touches no bone takes that
+  // state, measured by its own model, instead of solving the node: the same equilibrium,
+  // where a walk of its own could end on a neighbouring one (docs/tabulate.md, "The
+  // companions without contact"). Its walk goes on from there, keeping its LU factors (the
+  // walk's order is fixed). False, with s untouched, where it does not apply.
+  bool take_contact_free(const Held& h, std::size_t w, std::size_t j, MuscleState& s) const {
+    const PointResult& p = h.column.points[j];
+    if (w == 0 || h.state[0][j].size() == 0 || p.converged != 1 || p.contact_normal_integral_N != 0.0) return false;
+    walkers_[w]->model.continue_from(h.state[0][j], h.theta_deg, alpha_[j]);
+    s = walkers_[w]->model.solve(h.theta_deg, alpha_[j]);
+    return true;
+  }
+
   // Walker 0 (with contact) owns the point; walker 1 fills its no-contact companion.
   void store(PointResult& p, std::size_t w, const MuscleState& s) const {
     if (w == 0) {
@@ -231,10 +250,33 @@ class ColumnSolver::SegmentWalk {
     h.state[w][j] = walkers_[w]->model.solver().state();
   }
 
+  // The companion's chain step where the contact chain state touches no bone (see
+  // take_contact_free): it takes that state, positioned with a fresh factorisation as every
+  // chain step begins, so that the column's descent does not depend on what it solved before.
+  // False, with its own chain state kept, if the state does not re-converge without contact.
+  bool adopt_chain_state(Walker& companion, double theta, MuscleState& at_chain) const {
+    const Walker& with_contact = *walkers_[0];
+    Eigen::VectorXd own_chain = std::move(companion.chain);
+    const double own_theta = companion.chain_theta, own_alpha = companion.chain_alpha;
+    companion.chain = with_contact.chain;
+    companion.chain_theta = with_contact.chain_theta;
+    companion.chain_alpha = with_contact.chain_alpha;
+    if (companion.resume()) {
+      at_chain = companion.model.solve(theta, alpha_.back());
+      return true;
+    }
+    companion.chain = std::move(own_chain);
+    companion.chain_theta = own_theta;
+    companion.chain_alpha = own_alpha;
+    companion.resume();  // back where it was, or the step from there reports the failure
+    return false;
+  }
+
   // Every walker's chain step to a node (the k-th of the walk), at the highest α.
   std::vector<MuscleState> chain_step(std::size_t k, double theta) {
     std::vector<MuscleState> at_chain(walkers_.size());
     for (std::size_t w = 0; w < walkers_.size(); ++w) {
+      if (w > 0 && touches_no_bone(at_chain[0]) && adopt_chain_state(*walkers_[w], theta, at_chain[w])) continue;
       if (k > 0 && !walkers_[w]->resume())
         throw NotConverged(name_ + ": chain state at " + std::to_string(walkers_[w]->chain_theta) +
                            " deg did not re-converge");
@@ -265,7 +307,7 @@ class ColumnSolver::SegmentWalk {
         MuscleState s;
         if (!at_chain[w].converged || top)
           s = at_chain[w];
-        else
+        else if (!take_contact_free(h, w, j, s))
           s = solve_node(w, Approach::descent, theta_index, j, theta);
         store(c.points[j], w, s);
         if (s.converged) h.state[w][j] = walkers_[w]->model.solver().state();
@@ -295,6 +337,10 @@ class ColumnSolver::SegmentWalk {
       return s.converged;
     };
     MuscleState s;
+    if (take_contact_free(inner, w, j, s)) {
+      keep(s);
+      return;
+    }
     if (j >= n_sweep_ || inner.descended) {  // a failed descent, retried from outward
       if (from(w, Approach::retry_from_outward, outer.state[w][j], outer.theta_deg, alpha_[j], inner, j, s) &&
           s.converged)

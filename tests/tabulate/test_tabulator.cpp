@@ -167,6 +167,50 @@ TEST_F(Tabulator, NoContactCompanionSolvesMatchDirectSolvesWithoutContact) {
   EXPECT_EQ(run_tabulation(again).columns_solved, 2u);
 }
 
+// Where the contact solution touches no bone, the companion without contact is that same
+// state: its force and fibre stretch equal the contact ones bit for bit (a walk of its own ends
+// within the solver's tolerance of it, or on a neighbouring equilibrium). Where contact is
+// active the companion walks on by itself, and 1 and 2 threads still give the same bits.
+TEST_F(Tabulator, CompanionTakesTheContactSolutionWhereItTouchesNoBone) {
+  TabulateOptions o = options("companion.h5", 2);
+  o.muscles = {"biceps"};
+  o.theta = "60,70,130,140";
+  o.alpha = "0,0.5,1";
+  o.fields = true;
+  o.no_contact_fields = true;
+  const TabulateSummary s = run_tabulation(o);
+  EXPECT_EQ(s.non_converged, 0u);
+  EXPECT_EQ(s.non_converged_no_contact, 0u);
+  const auto t = elbow::eq::read_table(o.out_path);
+  const elbow::eq::MuscleTable& m = t.biceps;
+  const std::size_t per_node = std::size_t(m.n_elements) * 27;
+  int free_nodes = 0, touching = 0;
+  for (Eigen::Index i = 0; i < m.force_N.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.force_N.cols(); ++j) {
+      ASSERT_EQ(m.converged(i, j), 1);
+      ASSERT_EQ(m.converged_no_contact(i, j), 1);
+      if (m.contact_normal_integral_N(i, j) != 0.0) {
+        ++touching;
+        continue;
+      }
+      ++free_nodes;
+      EXPECT_EQ(m.force_no_contact_N(i, j), m.force_N(i, j)) << t.theta_deg[std::size_t(i)] << " " << m.alpha[std::size_t(j)];
+      const std::size_t at = std::size_t(i * m.force_N.cols() + j) * per_node;
+      EXPECT_EQ(std::memcmp(&m.fibre_stretch[at], &m.fibre_stretch_no_contact[at], per_node * sizeof(float)), 0);
+    }
+  EXPECT_GT(free_nodes, 0);
+  EXPECT_GT(touching, 0);  // the companion's own walk is exercised too
+
+  TabulateOptions one = o;
+  one.out_path = (dir_ / "companion_1.h5").string();
+  one.threads = 1;
+  run_tabulation(one);
+  const auto u = elbow::eq::read_table(one.out_path);
+  EXPECT_TRUE(same_bits(u.biceps.force_no_contact_N, m.force_no_contact_N));
+  EXPECT_TRUE(same_bits(u.biceps.converged_no_contact, m.converged_no_contact));
+  EXPECT_EQ(u.biceps.fibre_stretch_no_contact, m.fibre_stretch_no_contact);
+}
+
 TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
   const std::string header = "elbow tabulate checkpoint 3\nmodel_sha256 = abc\n";
   const std::string path = (dir_ / "t.ckpt").string();
