@@ -9,7 +9,7 @@
 // Live mode: every muscle sample is solved live (the table only supplies slopes and the grid).
 //
 // A live solve continues from that muscle's previous live state (MuscleModel continuation);
-// the first one ramps the pre-stretch in at θ₀ (a cold solve, ~5 s on the default mesh). The
+// the first one starts from the stress-free reference (a cold solve, 3–10 s on the default mesh). The
 // table holds forces, not FE states, so it cannot warm-start the first one. Every live result
 // is cached by its exact (θ, α): the engine's re-evaluations at iterates it has already seen
 // (history rows, the reported state) cost no solve.

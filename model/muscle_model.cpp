@@ -123,6 +123,12 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
     ok = false;
     st.failure = "the model's last restart did not converge; restart it at a converged state";
   }
+  // From a passive state to an active one at another θ the muscle is stretched passively to θ
+  // first and activated there (docs/model.md §5): a slack muscle activated while it is moved
+  // costs Newton long damped runs. Of twelve cold solves from the stress-free reference, seven
+  // took far fewer iterations this way, five up to 31 % more; 29 % fewer in all
+  // (docs/performance.md).
+  if (ok && alpha_ == 0.0 && alpha > 0.0 && theta_deg != theta_deg_) ok = continue_to(theta_deg, 0.0, st);
   if (ok) ok = continue_to(theta_deg, alpha, st);
   st.converged = ok;
   st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

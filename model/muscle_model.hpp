@@ -42,8 +42,9 @@ class MuscleModel {
   // enables it (false gives the comparison of the paper's Fig. 10).
   MuscleModel(const ModelConfig& config, const std::string& muscle, bool contact = true);
 
-  // Continues from the current state to (θ, α); on failure the model stays at the last
-  // converged state and the returned state says converged = false.
+  // Continues from the current state to (θ, α), in θ first where it starts passive (α = 0) and
+  // ends active elsewhere; on failure the model stays at the last converged state and the
+  // returned state says converged = false.
   MuscleState solve(double theta_deg, double alpha);
 
   // Puts the model at a converged state U at (θ, α), e.g. the stress-free state at θ_s, α = 0

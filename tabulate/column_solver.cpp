@@ -164,8 +164,8 @@ class ColumnSolver::SegmentWalk {
     });
   }
 
-  // Last resort for a node that no neighbour reached: the cold continuation from the reference
-  // state, θ and α together, as `elbow muscle-force` solves it. An earlier calibration's biceps
+  // Last resort for a node that no neighbour reached: the cold solve from the reference state
+  // (passive in θ, then in α), as `elbow muscle-force` solves it. An earlier calibration's biceps
   // without contact had 22 such nodes in the full table (all converge cold); a node that fails
   // this too is emitted as not converged.
   void solve_cold() {

@@ -43,7 +43,7 @@ enum class Approach {
   descent_in_walk_back,  // walk back, lowest rows: from the nearest converged node above
   retry_from_outward,  // walk back: a failed descent retried from the node outward, same α
   ascent,              // from the nearest converged node below in the column
-  cold,                // from the reference state, θ and α together
+  cold,                // from the reference state: passive in θ, then in α
 };
 
 // Solves one node once the walk has put the model at the approach's start. The tabulator's is
@@ -82,7 +82,7 @@ class ColumnSolver {
   // one. At the segment's end the columns are walked back toward θ₀ from the outermost: a
   // lowest-row node starts from node k + 1 at the same α and, if that fails, descends from the
   // nearest converged node above it; any other failed node is retried from node k + 1 at the same α; a node that
-  // fails again is solved cold from the reference state (θ and α together), and one that fails
+  // fails again is solved cold from the reference state (passive in θ, then in α), and one that fails
   // that too is emitted as not converged. Then the columns are handed to emit, in walk
   // order. If the outermost column failed somewhere, the chain takes one more step to
   // theta_axis[outer_index] (the next segment's first node; -1 for none) to retry it from

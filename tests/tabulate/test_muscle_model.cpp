@@ -58,6 +58,23 @@ TEST(MuscleModel, CoarseBicepsAndTricepsSolveAtSeventyDegrees) {
   EXPECT_EQ(t2.fibre_stretch.size(), std::size_t(24 * 27));
 }
 
+// docs/model.md §5: from a passive state to an active one at another θ the solve stretches the
+// passive muscle first and activates it there, the same steps as the two solves one after the
+// other (bit for bit), not the straight line in (θ, α).
+TEST(MuscleModel, APassiveMuscleIsStretchedFirstThenActivated) {
+  const ModelConfig config = coarse_model();
+  MuscleModel at_once(config, "biceps"), in_turn(config, "biceps");
+  const MuscleState a = at_once.solve(90.0, 0.6);
+  const MuscleState passive = in_turn.solve(90.0, 0.0);
+  const MuscleState b = in_turn.solve(90.0, 0.6);
+  ASSERT_TRUE(a.converged && passive.converged && b.converged) << a.failure << passive.failure << b.failure;
+  EXPECT_EQ(a.force_N, b.force_N);
+  EXPECT_EQ(a.hinge_moment_Nmm, b.hinge_moment_Nmm);
+  EXPECT_EQ(a.newton_iterations, passive.newton_iterations + b.newton_iterations);
+  EXPECT_EQ(a.load_steps, passive.load_steps + b.load_steps);
+  EXPECT_EQ(at_once.solver().state(), in_turn.solver().state());
+}
+
 // docs/model.md §4: each muscle is meshed stress-free at its own θ_s. Walked from there to θ₀ it is
 // stretched and pulls; walked back to θ_s it carries nothing again (an elastic body returns to
 // its stress-free state), and its fibres have exactly the slack λ_s there.
