@@ -125,9 +125,7 @@ MuscleState MuscleModel::solve(double theta_deg, double alpha) {
   }
   // From a passive state to an active one at another θ the muscle is stretched passively to θ
   // first and activated there (docs/model.md §5): a slack muscle activated while it is moved
-  // costs Newton long damped runs. Of twelve cold solves from the stress-free reference, seven
-  // took far fewer iterations this way, five up to 31 % more; 29 % fewer in all
-  // (docs/performance.md).
+  // costs Newton long damped runs (the cold solves measured in docs/performance.md).
   if (ok && alpha_ == 0.0 && alpha > 0.0 && theta_deg != theta_deg_) ok = continue_to(theta_deg, 0.0, st);
   if (ok) ok = continue_to(theta_deg, alpha, st);
   st.converged = ok;

@@ -253,7 +253,8 @@ class ColumnSolver::SegmentWalk {
   // The companion's chain step where the contact chain state touches no bone (see
   // take_contact_free): it takes that state, positioned with a fresh factorisation as every
   // chain step begins, so that the column's descent does not depend on what it solved before.
-  // False, with its own chain state kept, if the state does not re-converge without contact.
+  // False, with its own chain state back (the model is not at it: resume it), if the state
+  // does not re-converge without contact.
   bool adopt_chain_state(Walker& companion, double theta, MuscleState& at_chain) const {
     const Walker& with_contact = *walkers_[0];
     Eigen::VectorXd own_chain = std::move(companion.chain);
@@ -268,7 +269,6 @@ class ColumnSolver::SegmentWalk {
     companion.chain = std::move(own_chain);
     companion.chain_theta = own_theta;
     companion.chain_alpha = own_alpha;
-    companion.resume();  // back where it was, or the step from there reports the failure
     return false;
   }
 
@@ -276,8 +276,12 @@ class ColumnSolver::SegmentWalk {
   std::vector<MuscleState> chain_step(std::size_t k, double theta) {
     std::vector<MuscleState> at_chain(walkers_.size());
     for (std::size_t w = 0; w < walkers_.size(); ++w) {
-      if (w > 0 && touches_no_bone(at_chain[0]) && adopt_chain_state(*walkers_[w], theta, at_chain[w])) continue;
-      if (k > 0 && !walkers_[w]->resume())
+      bool restart = k > 0;  // the first step starts from the reference, where start() put it
+      if (w > 0 && touches_no_bone(at_chain[0])) {
+        if (adopt_chain_state(*walkers_[w], theta, at_chain[w])) continue;
+        restart = true;
+      }
+      if (restart && !walkers_[w]->resume())
         throw NotConverged(name_ + ": chain state at " + std::to_string(walkers_[w]->chain_theta) +
                            " deg did not re-converge");
       walkers_[w]->step(theta, alpha_.back(), at_chain[w]);

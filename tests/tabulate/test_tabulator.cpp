@@ -211,6 +211,47 @@ TEST_F(Tabulator, CompanionTakesTheContactSolutionWhereItTouchesNoBone) {
   EXPECT_EQ(u.biceps.fibre_stretch_no_contact, m.fibre_stretch_no_contact);
 }
 
+// A resumed segment wants exactly its unemitted suffix and walks through the rest by chain
+// steps only. With companions that take contact-free contact states on the way (chain nodes
+// included), its columns are still those of the uninterrupted walk, bit for bit.
+TEST_F(Tabulator, ResumedSegmentWithCompanionsGivesTheSameBits) {
+  const LoadedModel model = load_model_config(model_);
+  const Eigen::VectorXd reference = solve_reference_state(model.config, "biceps");
+  const Eigen::VectorXd free_reference = solve_reference_state(model.config, "biceps", false);
+  const std::vector<double> theta_axis{62.0, 64.0, 66.0, 68.0}, alpha{0.0, 0.1, 0.5, 1.0};
+  const std::vector<int> indices{3, 2, 1, 0};  // away from the biceps' θ_s = 140°
+  const auto run = [&](const std::vector<bool>& wanted) {
+    ColumnSolver solver(model.config, 0, reference, &free_reference);
+    ColumnOutputs o;
+    o.no_contact = true;
+    std::vector<ColumnResult> out;
+    solver.solve_segment(indices, theta_axis, wanted, alpha, o, [&](ColumnResult c) { out.push_back(std::move(c)); });
+    return out;
+  };
+  const std::vector<ColumnResult> whole = run({true, true, true, true});
+  const std::vector<ColumnResult> resumed = run({false, false, true, true});
+  ASSERT_EQ(whole.size(), 4u);
+  ASSERT_EQ(resumed.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(encode_column(resumed[k]), encode_column(whole[k + 2])) << k;
+  // The companion took the contact-free states of every column but the first, whose chain
+  // step with contact fails on this coarse mesh: the contact walk reaches that column only by
+  // its retries, after the companion has solved it on its own.
+  EXPECT_EQ(whole[0].theta_index, 3);
+  int taken = 0;
+  for (std::size_t k = 1; k < whole.size(); ++k) {
+    const ColumnResult& c = whole[k];
+    for (std::size_t j = 0; j < c.points.size(); ++j) {
+      const PointResult& p = c.points[j];
+      ASSERT_EQ(p.converged_no_contact, 1);
+      if (p.contact_normal_integral_N != 0.0) continue;
+      EXPECT_EQ(p.force_no_contact_N, p.force_N) << "theta index " << c.theta_index << ", alpha index " << j
+                                                 << ", Newton iterations " << p.newton_iterations;
+      ++taken;
+    }
+  }
+  EXPECT_GT(taken, 4);  // more than one column's worth: chain nodes and descents alike
+}
+
 TEST_F(Tabulator, TornCheckpointRecordIsDroppedAndForeignCheckpointRefused) {
   const std::string header = "elbow tabulate checkpoint 3\nmodel_sha256 = abc\n";
   const std::string path = (dir_ / "t.ckpt").string();
