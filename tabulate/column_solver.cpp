@@ -209,7 +209,7 @@ class ColumnSolver::SegmentWalk {
     return owner_.node_solver_->solve(walkers_[w]->model, approach, theta_index, j, theta, alpha_[j]);
   }
 
-  // A contact solution that touches no bone (no active contact point, so not a single
+  // A contact solution that touches no bone (no contact traction anywhere, so not a single
   // contact term) solves the equations without contact as well.
   static bool touches_no_bone(const MuscleState& s) { return s.converged && s.contact_normal_integral_N == 0.0; }
 

@@ -103,13 +103,14 @@ std::string TabulationJob::checkpoint_header() const {
   // Version 8: columns come from segment chains (job_segments) walked away from each muscle's
   // stress-free posture θ_s at the highest α, each column descending, the rows at
   // α <= kSweepAlphaMax walked back in θ, a failed node retried from the next node outward at
-  // its α and, failing that, solved cold from the stress-free state; the companion without
-  // contact takes the contact state wherever that touches no bone. Other versions walked
+  // its α and, failing that, solved cold from the stress-free state (passive in θ first, as
+  // every cold solve); the companion without contact takes the contact state wherever that
+  // touches no bone. Other versions walked
   // otherwise and give other numbers, so they are refused.
   h << "elbow tabulate checkpoint 8\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
     << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold, "
-    << "companions take contact states touching no bone\n"
+    << "cold solves passive in theta first, companions take contact states touching no bone\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"
