@@ -152,9 +152,9 @@ class ColumnSolver::SegmentWalk {
   // no outward. Rows ascend in order, so a node reached this way is the start of the next.
   void ascend() {
     for_each_unreached(1, [&](Held& h, std::size_t w, std::size_t j) {
+      if (MuscleState s; take_contact_free(h, w, j, s)) return keep_if_converged(h, w, j, s);
       std::size_t below = j - 1;
       while (below > 0 && h.state[w][below].size() == 0) --below;
-      if (MuscleState s; take_contact_free(h, w, j, s)) return keep_if_converged(h, w, j, s);
       if (h.state[w][below].size() == 0) return;  // nothing converged below
       // A fresh factorisation at the start (restart_at), not the walk's last one: a segment
       // resumed after some of its columns were emitted holds only the rest, and its ascents
@@ -211,7 +211,9 @@ class ColumnSolver::SegmentWalk {
 
   // A contact solution that touches no bone (no contact traction anywhere, so not a single
   // contact term) solves the equations without contact as well.
-  static bool touches_no_bone(const MuscleState& s) { return s.converged && s.contact_normal_integral_N == 0.0; }
+  static bool touches_no_bone(bool converged, double contact_normal_integral_N) {
+    return converged && contact_normal_integral_N == 0.0;
+  }
 
   // The companion (walker 1) at a node whose contact solution touches no bone takes that
   // state, measured by its own model, instead of solving the node: the same equilibrium,
@@ -220,7 +222,8 @@ class ColumnSolver::SegmentWalk {
   // walk's order is fixed). False, with s untouched, where it does not apply.
   bool take_contact_free(const Held& h, std::size_t w, std::size_t j, MuscleState& s) const {
     const PointResult& p = h.column.points[j];
-    if (w == 0 || h.state[0][j].size() == 0 || p.converged != 1 || p.contact_normal_integral_N != 0.0) return false;
+    if (w == 0 || h.state[0][j].size() == 0 || !touches_no_bone(p.converged == 1, p.contact_normal_integral_N))
+      return false;
     walkers_[w]->model.continue_from(h.state[0][j], h.theta_deg, alpha_[j]);
     s = walkers_[w]->model.solve(h.theta_deg, alpha_[j]);
     return true;
@@ -253,23 +256,17 @@ class ColumnSolver::SegmentWalk {
   // The companion's chain step where the contact chain state touches no bone (see
   // take_contact_free): it takes that state, positioned with a fresh factorisation as every
   // chain step begins, so that the column's descent does not depend on what it solved before.
-  // False, with its own chain state back (the model is not at it: resume it), if the state
+  // False, with its own chain state kept (the model is not at it: resume it), if the state
   // does not re-converge without contact.
   bool adopt_chain_state(Walker& companion, double theta, MuscleState& at_chain) const {
     const Walker& with_contact = *walkers_[0];
-    Eigen::VectorXd own_chain = std::move(companion.chain);
-    const double own_theta = companion.chain_theta, own_alpha = companion.chain_alpha;
+    if (!companion.model.restart_at(with_contact.chain, with_contact.chain_theta, with_contact.chain_alpha))
+      return false;
     companion.chain = with_contact.chain;
     companion.chain_theta = with_contact.chain_theta;
     companion.chain_alpha = with_contact.chain_alpha;
-    if (companion.resume()) {
-      at_chain = companion.model.solve(theta, alpha_.back());
-      return true;
-    }
-    companion.chain = std::move(own_chain);
-    companion.chain_theta = own_theta;
-    companion.chain_alpha = own_alpha;
-    return false;
+    at_chain = companion.model.solve(theta, alpha_.back());
+    return true;
   }
 
   // Every walker's chain step to a node (the k-th of the walk), at the highest α.
@@ -277,7 +274,7 @@ class ColumnSolver::SegmentWalk {
     std::vector<MuscleState> at_chain(walkers_.size());
     for (std::size_t w = 0; w < walkers_.size(); ++w) {
       bool restart = k > 0;  // the first step starts from the reference, where start() put it
-      if (w > 0 && touches_no_bone(at_chain[0])) {
+      if (w > 0 && touches_no_bone(at_chain[0].converged, at_chain[0].contact_normal_integral_N)) {
         if (adopt_chain_state(*walkers_[w], theta, at_chain[w])) continue;
         restart = true;
       }

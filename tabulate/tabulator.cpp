@@ -105,8 +105,8 @@ std::string TabulationJob::checkpoint_header() const {
   // α <= kSweepAlphaMax walked back in θ, a failed node retried from the next node outward at
   // its α and, failing that, solved cold from the stress-free state (passive in θ first, as
   // every cold solve); the companion without contact takes the contact state wherever that
-  // touches no bone. Other versions walked
-  // otherwise and give other numbers, so they are refused.
+  // touches no bone. Other versions walked otherwise and give other numbers, so they are
+  // refused.
   h << "elbow tabulate checkpoint 8\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
     << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold, "
