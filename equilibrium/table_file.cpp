@@ -152,6 +152,29 @@ void check_node_force(const Field& f, const MuscleTable& m, const std::string& l
   }
 }
 
+// Warm-start states sit at distinct converged nodes of the grid, in θ-major order, and are finite.
+void check_warm_states(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& g) {
+  const RowMatrixXi32& node = m.warm_state_node;
+  if (node.size() == 0 && m.warm_state.empty()) return;
+  const std::size_t n = std::size_t(node.rows());
+  if (node.cols() != 2 || n == 0 || m.warm_state_size < 1 ||
+      n * std::size_t(m.warm_state_size) > kMaxWarmStateValues || m.warm_state.size() != n * std::size_t(m.warm_state_size))
+    fail(label, g + "warm_state and " + g + "warm_state_node must come together, with shapes [n, size] and [n, 2]");
+  const auto n_alpha = static_cast<std::int64_t>(m.alpha.size());
+  std::int64_t previous = -1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int64_t i = node(Eigen::Index(k), 0), j = node(Eigen::Index(k), 1);
+    const std::string row = g + "warm_state_node[" + std::to_string(k) + "]";
+    if (i < 0 || i >= std::int64_t(n_theta) || j < 0 || j >= n_alpha) fail(label, row + " is not a node of the grid");
+    if (i * n_alpha + j <= previous) fail(label, row + " does not follow the node before it in theta-major order");
+    previous = i * n_alpha + j;
+    if (m.converged(Eigen::Index(i), Eigen::Index(j)) != 1) fail(label, row + " is a node that did not converge");
+  }
+  for (std::size_t v = 0; v < m.warm_state.size(); ++v)
+    if (!std::isfinite(m.warm_state[v]))
+      fail(label, g + "warm_state[" + std::to_string(v / std::size_t(m.warm_state_size)) + "] is not finite");
+}
+
 void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& label, const std::string& muscle) {
   const std::string g = "/" + muscle + "/";
   check_axis(m.alpha, label, g + "alpha", 0.0, 1.0);
@@ -166,6 +189,7 @@ void check_muscle(const MuscleTable& m, std::size_t n_theta, const std::string& 
                       "x" + std::to_string(m.n_elements) + "x27 with at most " +
                       std::to_string(kMaxMuscleElements) + " elements");
   }
+  check_warm_states(m, n_theta, label, g);
 }
 
 void check_lever_arms(const LeverArmTable& la, const std::vector<double>& theta_deg, const std::string& label) {
@@ -327,6 +351,24 @@ class TableReader {
     return int(n_elements);
   }
 
+  // int32 [n, 2] nodes and float32 [n, size] states, n and size within the caps.
+  void warm_states(const std::string& g, MuscleTable& m) const {
+    const std::string nodes = g + "warm_state_node", states = g + "warm_state";
+    if (!has(nodes) && !has(states)) return;
+    Dataset dn = open(nodes, H5T_INTEGER, 2);
+    Dataset ds = open(states, H5T_FLOAT, 2);
+    const hsize_t n = ds.dims[0], size = ds.dims[1];
+    if (n > hsize_t(kMaxAxisLength) * kMaxAxisLength || size > kMaxWarmStateValues || n * size > kMaxWarmStateValues)
+      fail(label_, states + " declares " + dims_text(ds.dims) + " values, more than the cap of " +
+                       std::to_string(kMaxWarmStateValues));
+    expect_dims(dn, {n, 2}, nodes);
+    m.warm_state_node.resize(Eigen::Index(n), 2);
+    read(dn, H5T_NATIVE_INT32, m.warm_state_node.data(), nodes);
+    m.warm_state_size = int(size);
+    m.warm_state.resize(std::size_t(n * size));
+    read(ds, H5T_NATIVE_FLOAT, m.warm_state.data(), states);
+  }
+
  private:
   static hsize_t element_count(const std::vector<hsize_t>& dims) {
     hsize_t n = 1;
@@ -394,6 +436,7 @@ MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::si
     if (m.n_elements != 0 && n != m.n_elements) fail(r.label(), g + f.name + " has another element count than fibre_stretch");
     m.n_elements = n;
   }
+  r.warm_states(g, m);
   return m;
 }
 
@@ -686,6 +729,13 @@ class Writer {
         dataset(g + f.name, {n_theta, n_alpha, n_el, 27}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (m.*f.table).data(),
                 {1, 1, n_el, 27}, true);
       }
+    // One chunk per state, as for the fibre fields: a live solve reads one.
+    if (m.warm_state_node.size() > 0 || !m.warm_state.empty()) {
+      const hsize_t n = hsize_t(m.warm_state_node.rows()), size = hsize_t(std::max(m.warm_state_size, 0));
+      dataset(g + "warm_state_node", {n, hsize_t(m.warm_state_node.cols())}, H5T_STD_I32LE, H5T_NATIVE_INT32,
+              m.warm_state_node.data());
+      dataset(g + "warm_state", {n, size}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, m.warm_state.data(), {1, size}, true);
+    }
   }
 
  private:

@@ -30,6 +30,9 @@ inline constexpr int kMaxMuscleElements = 2048;
 // Values of one fibre field, n_theta * n_alpha * n_elements * 27: 2^27 float32 = 512 MB (the
 // shipped grid with fields holds 6 million), so the two caps above cannot multiply into more.
 inline constexpr std::size_t kMaxFibreValues = std::size_t(1) << 27;
+// Values of one muscle's warm-start states, n_states * state_size (the shipped table holds
+// 90 states of 4.9 thousand values each).
+inline constexpr std::size_t kMaxWarmStateValues = std::size_t(1) << 26;
 // Domain rules (docs/model.md §9) every table must satisfy, whatever its version.
 inline constexpr double kMaxTableTheta_deg = 180.0;
 inline constexpr double kMaxLeverArm_mm = 200.0;
@@ -53,6 +56,14 @@ struct MuscleTable {
   // [n_theta, n_alpha]; the force is NaN where converged_no_contact is 0. Empty when absent.
   RowMatrixXd force_no_contact_N;
   RowMatrixXu8 converged_no_contact;
+  // Extra: FE states of the contact solve at a few converged nodes, for live solves to start
+  // from instead of the stress-free reference (docs/tabulate.md, "Warm-start states").
+  // warm_state_node row k is node (θ index, α index), rising in θ-major order; warm_state holds
+  // that node's solver state U (displacements, then pressures) as float32, state_size each.
+  // Both empty when absent.
+  RowMatrixXi32 warm_state_node;  // [n_states, 2]
+  int warm_state_size = 0;
+  std::vector<float> warm_state;  // [n_states, warm_state_size] flattened
 };
 
 // Sampled lever arms; source is "paper-polynomial" or "model-geometry".

@@ -192,6 +192,46 @@ TEST(TableFile, NaNAllowedWhereNotConverged) {
   EXPECT_EQ(read_table(path).triceps.converged(10, 4), 0);
 }
 
+// Two warm-start states of the triceps at nodes (θ index 2, α index 1) and (5, 0), three values each.
+ForceTable with_warm_states() {
+  ForceTable t = paper_table();
+  t.triceps.warm_state_node = (RowMatrixXi32(2, 2) << 2, 1, 5, 0).finished();
+  t.triceps.warm_state_size = 3;
+  t.triceps.warm_state = {0.5f, -1.25f, 2.0f, 3.5f, 4.0f, -0.125f};
+  return t;
+}
+
+TEST(TableFile, WarmStatesRoundTrip) {
+  const std::string path = scratch("warm.h5");
+  write_table(path, with_warm_states());
+  const ForceTable r = read_table(path);
+  EXPECT_EQ(r.triceps.warm_state_node, with_warm_states().triceps.warm_state_node);
+  EXPECT_EQ(r.triceps.warm_state_size, 3);
+  EXPECT_EQ(r.triceps.warm_state, with_warm_states().triceps.warm_state);
+  EXPECT_EQ(r.biceps.warm_state_node.size(), 0);
+  EXPECT_TRUE(r.biceps.warm_state.empty());
+}
+
+TEST(TableFile, RejectsWarmStatesOffTheGridUnconvergedOrNotFinite) {
+  ForceTable t = with_warm_states();
+  t.triceps.warm_state_node(1, 0) = 141;
+  expect_rejected(write_bad("warm_off_grid.h5", t), "/triceps/warm_state_node[1] is not a node of the grid");
+  t = with_warm_states();
+  t.triceps.warm_state_node(1, 0) = 2;
+  expect_rejected(write_bad("warm_order.h5", t), "/triceps/warm_state_node[1] does not follow the node before it");
+  t = with_warm_states();
+  t.triceps.converged(5, 0) = 0;
+  t.triceps.force_N(5, 0) = std::numeric_limits<double>::quiet_NaN();
+  expect_rejected(write_bad("warm_unconverged.h5", t), "/triceps/warm_state_node[1] is a node that did not converge");
+  t = with_warm_states();
+  t.triceps.warm_state[4] = std::numeric_limits<float>::infinity();
+  expect_rejected(write_bad("warm_inf.h5", t), "/triceps/warm_state[1] is not finite");
+  TableWriteOptions without_nodes;
+  without_nodes.omit_datasets = {"/triceps/warm_state_node"};
+  expect_rejected(write_bad("warm_alone.h5", with_warm_states(), without_nodes),
+                  "missing dataset /triceps/warm_state_node");
+}
+
 TEST(TableFile, RejectsMissingFileAndNonHdf5) {
   expect_rejected(scratch("does_not_exist.h5"), "no such file");
   const std::string path = scratch("not_hdf5.h5");
