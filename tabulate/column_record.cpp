@@ -1,5 +1,6 @@
 #include "tabulate/column_record.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <type_traits>
@@ -11,7 +12,7 @@
 namespace elbow::model {
 namespace {
 
-constexpr std::uint32_t kColumnMagic = 0x324c4f43;  // "COL2"
+constexpr std::uint32_t kColumnMagic = 0x334c4f43;  // "COL3"
 
 template <typename T>
 void put(std::string& out, const T& value) {
@@ -66,6 +67,18 @@ const eq::FibreField& fibre_of(eq::Solve solve) {
 
 }  // namespace
 
+std::vector<bool> nearest_nodes(const std::vector<double>& axis, const std::vector<double>& targets) {
+  std::vector<bool> flags(axis.size(), false);
+  if (axis.empty()) return flags;
+  for (const double t : targets) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < axis.size(); ++i)
+      if (std::abs(axis[i] - t) < std::abs(axis[best] - t)) best = i;
+    flags[best] = true;
+  }
+  return flags;
+}
+
 std::string encode_column(const ColumnResult& c) {
   std::string out;
   put(out, kColumnMagic);
@@ -86,6 +99,12 @@ std::string encode_column(const ColumnResult& c) {
       if (field.size() != n_field) throw std::logic_error("encode_column: fibre field of the wrong size");
       out.append(reinterpret_cast<const char*>(field.data()), n_field * sizeof(float));
     }
+  put(out, std::int32_t(c.warm_states.size()));
+  for (const WarmState& w : c.warm_states) {
+    put(out, w.alpha_index);
+    put(out, std::int32_t(w.U.size()));
+    out.append(reinterpret_cast<const char*>(w.U.data()), w.U.size() * sizeof(float));
+  }
   return out;
 }
 
@@ -128,6 +147,17 @@ ColumnResult decode_column(std::string_view bytes) {
       field.resize(std::size_t(c.n_elements) * 27);
       r.take(field.data(), field.size() * sizeof(float));
     }
+  const std::int32_t n_warm = r.get<std::int32_t>();
+  if (n_warm < 0 || n_warm > n_points) throw InputError("column record has an invalid warm-state count");
+  c.warm_states.resize(std::size_t(n_warm));
+  for (WarmState& w : c.warm_states) {
+    w.alpha_index = r.get<std::int32_t>();
+    const std::int32_t size = r.get<std::int32_t>();
+    if (w.alpha_index < 0 || w.alpha_index >= n_points || size < 0 || std::size_t(size) * sizeof(float) > bytes.size())
+      throw InputError("column record has an invalid warm state");
+    w.U.resize(std::size_t(size));
+    r.take(w.U.data(), w.U.size() * sizeof(float));
+  }
   if (!r.at_end()) throw InputError("column record has trailing bytes");
   return c;
 }

@@ -110,7 +110,7 @@ class ColumnSolver::SegmentWalk {
       }
       Held h = solve_column(k, theta_indices[k], wanted[k], k + 1 == last ? 0 : n_sweep_);
       if (held_.empty() && !h.failed && n_sweep_ == 0) {
-        emit(std::move(h.column));
+        emit(release(h));
         continue;
       }
       held_.push_back(std::move(h));
@@ -178,7 +178,7 @@ class ColumnSolver::SegmentWalk {
 
   void emit_held(const Emit& emit) {
     for (Held& h : held_)
-      if (h.emit) emit(std::move(h.column));
+      if (h.emit) emit(release(h));
   }
 
  private:
@@ -202,6 +202,17 @@ class ColumnSolver::SegmentWalk {
         for (std::size_t j = j_first; j < alpha_.size(); ++j)
           if (h.state[w][j].size() == 0) visit(h, w, j);
     }
+  }
+
+  // The column, with the converged contact states it keeps (ColumnOutputs::carries_warm_state).
+  ColumnResult release(Held& h) const {
+    for (std::size_t j = 0; j < alpha_.size(); ++j) {
+      const Eigen::VectorXd& U = h.state[0][j];
+      if (!out_.carries_warm_state(h.column.theta_index, j) || U.size() == 0) continue;
+      const Eigen::VectorXf u = U.cast<float>();
+      h.column.warm_states.push_back({std::int32_t(j), std::vector<float>(u.data(), u.data() + u.size())});
+    }
+    return std::move(h.column);
   }
 
   // Node (θ index, α index j) by walker w, from where the walk has put its model.

@@ -64,53 +64,80 @@ const ColumnResult& column_of(const ColumnMap& columns, int muscle, Eigen::Index
 
 // Node n = i · n_alpha + j of the table from point j of column i: every declared field of the
 // solves the job ran, each at data()[n · width + k] (node_fields.hpp), then the fibre fields.
-void copy_point(const TabulationJob& job, const PointResult& p, std::size_t n, std::size_t n_field,
+void copy_point(const ColumnOutputs& out, const PointResult& p, std::size_t n, std::size_t n_field,
                 eq::MuscleTable& m) {
   eq::for_each_node_field([&](const auto& f) {
-    if (!job.outputs().carries(f.solve)) return;
+    if (!out.carries(f.solve)) return;
     for (std::size_t k = 0; k < std::size_t(f.width); ++k) eq::table_entry(f, m, n, k) = eq::component(p.*f.value, k);
   });
   for (const eq::FibreField& f : eq::kFibreFields)
-    if (job.outputs().carries_fibres(f.solve))
+    if (out.carries_fibres(f.solve))
       std::copy((p.*f.value).begin(), (p.*f.value).end(), (m.*f.table).begin() + std::ptrdiff_t(n * n_field));
+}
+
+// The columns' warm-start states, in θ-major node order, into m.
+void copy_warm_states(const ColumnResult& c, eq::MuscleTable& m, std::vector<std::array<std::int32_t, 2>>& nodes) {
+  for (const WarmState& w : c.warm_states) {
+    if (nodes.empty()) m.warm_state_size = int(w.U.size());
+    if (int(w.U.size()) != m.warm_state_size) throw std::logic_error("assemble_table: warm states of different sizes");
+    nodes.push_back({c.theta_index, w.alpha_index});
+    m.warm_state.insert(m.warm_state.end(), w.U.begin(), w.U.end());
+  }
 }
 
 eq::MuscleTable muscle_table(const TabulationJob& job, const ColumnMap& columns, int muscle) {
   const auto nt = Eigen::Index(job.theta_deg.size()), na = Eigen::Index(job.alpha.size());
+  const ColumnOutputs out = job.outputs();
   eq::MuscleTable m;
   m.alpha = job.alpha;
   eq::for_each_node_field([&](const auto& f) {
-    if (!job.outputs().carries(f.solve)) return;
+    if (!out.carries(f.solve)) return;
     if (f.width == 1) (m.*f.table).resize(nt, na);
     else (m.*f.table).resize(nt * na, f.width);
   });
+  std::vector<std::array<std::int32_t, 2>> warm_nodes;
   for (Eigen::Index i = 0; i < nt; ++i) {
     const ColumnResult& c = column_of(columns, muscle, i, na);
     const std::size_t n_field = std::size_t(c.n_elements) * 27;
     if (job.fields || job.no_contact_fields) m.n_elements = c.n_elements;
     for (const eq::FibreField& f : eq::kFibreFields)
-      if (job.outputs().carries_fibres(f.solve)) (m.*f.table).resize(std::size_t(nt * na) * n_field);
+      if (out.carries_fibres(f.solve)) (m.*f.table).resize(std::size_t(nt * na) * n_field);
     for (Eigen::Index j = 0; j < na; ++j)
-      copy_point(job, c.points[std::size_t(j)], std::size_t(i * na + j), n_field, m);
+      copy_point(out, c.points[std::size_t(j)], std::size_t(i * na + j), n_field, m);
+    copy_warm_states(c, m, warm_nodes);
   }
+  m.warm_state_node.resize(Eigen::Index(warm_nodes.size()), 2);
+  for (std::size_t k = 0; k < warm_nodes.size(); ++k)
+    for (int c = 0; c < 2; ++c) m.warm_state_node(Eigen::Index(k), c) = warm_nodes[k][std::size_t(c)];
   return m;
 }
 
 }  // namespace
 
+ColumnOutputs TabulationJob::outputs() const {
+  ColumnOutputs out;
+  out.fields = fields;
+  out.no_contact = no_contact || no_contact_fields;
+  out.no_contact_fields = no_contact_fields;
+  out.warm_theta = nearest_nodes(theta_deg, {std::begin(kWarmStateTheta_deg), std::end(kWarmStateTheta_deg)});
+  out.warm_alpha = nearest_nodes(alpha, {std::begin(kWarmStateAlpha), std::end(kWarmStateAlpha)});
+  return out;
+}
+
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 8: columns come from segment chains (job_segments) walked away from each muscle's
+  // Version 9 (8 without warm-start states in its columns): columns come from segment chains (job_segments) walked away from each muscle's
   // stress-free posture θ_s at the highest α, each column descending, the rows at
   // α <= kSweepAlphaMax walked back in θ, a failed node retried from the next node outward at
   // its α and, failing that, solved cold from the stress-free state (passive in θ first, as
   // every cold solve); the companion without contact takes the contact state wherever that
   // touches no bone. Other versions walked otherwise and give other numbers, so they are
   // refused.
-  h << "elbow tabulate checkpoint 8\n"
+  h << "elbow tabulate checkpoint 9\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
     << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold, "
-    << "cold solves passive in theta first, companions take contact states touching no bone\n"
+    << "cold solves passive in theta first, companions take contact states touching no bone, "
+    << "warm-start states kept\n"
     << "model_sha256 = " << model.sha256 << "\n"
     << "theta_deg = " << exact_list(theta_deg) << "\n"
     << "alpha = " << exact_list(alpha) << "\n"

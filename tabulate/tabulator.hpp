@@ -18,6 +18,12 @@
 
 namespace elbow::model {
 
+// A table keeps the contact solve's FE state at the job's nodes nearest to these (θ every 10°
+// of the model's range, α every 0.2: 90 states per muscle on the default grid), for live
+// solves to start from (docs/tabulate.md, "Warm-start states").
+inline constexpr double kWarmStateTheta_deg[] = {10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150};
+inline constexpr double kWarmStateAlpha[] = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};
+
 struct TabulationJob {
   LoadedModel model;
   std::vector<double> theta_deg, alpha;   // strictly increasing, inside [10°, 150°] × [0, 1]
@@ -26,7 +32,8 @@ struct TabulationJob {
   bool no_contact = false;                  // also solve every point without contact (force, convergence)
   bool no_contact_fields = false;           // and store those solves' fibre stretch (implies no_contact)
 
-  ColumnOutputs outputs() const { return {fields, no_contact || no_contact_fields, no_contact_fields}; }
+  // Also the nodes that keep their contact state: nearest to kWarmStateTheta_deg × kWarmStateAlpha.
+  ColumnOutputs outputs() const;
 
   std::size_t points_per_column() const { return alpha.size(); }
   // Identifies the job in a checkpoint: model hash, exact grid, muscles, fields.

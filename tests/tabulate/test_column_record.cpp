@@ -1,5 +1,5 @@
 // The column codec walks the per-node field declaration: every field round-trips, and the
-// bytes are the checkpoint layout written out by hand (version 7 checkpoints must still resume).
+// bytes are the checkpoint layout written out by hand, warm-start states last.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -41,6 +41,7 @@ ColumnResult column(bool no_contact, bool fields) {
       if (c.no_contact_fields) p.fibre_stretch_no_contact.push_back(float(j * 100 + i) + 0.25f);
     }
   }
+  c.warm_states = {{0, {1.5f, -2.25f, 3.0f}}, {2, {4.5f, 5.75f, -6.0f}}};
   return c;
 }
 
@@ -49,10 +50,10 @@ void put(std::string& out, T v) {
   out.append(reinterpret_cast<const char*>(&v), sizeof v);
 }
 
-// The layout of checkpoint version 7, spelled out field by field, independent of the declaration.
+// The layout of checkpoint version 9, spelled out field by field, independent of the declaration.
 std::string by_hand(const ColumnResult& c) {
   std::string out;
-  put(out, std::uint32_t(0x324c4f43));
+  put(out, std::uint32_t(0x334c4f43));
   for (std::int32_t v : {c.muscle, c.theta_index, c.n_elements, std::int32_t(c.points.size())}) put(out, v);
   put(out, std::uint8_t((c.fields ? 1 : 0) | (c.no_contact ? 2 : 0) | (c.no_contact_fields ? 4 : 0)));
   for (const PointResult& p : c.points) {
@@ -67,6 +68,12 @@ std::string by_hand(const ColumnResult& c) {
       put(out, p.force_no_contact_N);
     }
     for (float v : p.fibre_stretch_no_contact) put(out, v);
+  }
+  put(out, std::int32_t(c.warm_states.size()));
+  for (const WarmState& w : c.warm_states) {
+    put(out, w.alpha_index);
+    put(out, std::int32_t(w.U.size()));
+    for (float v : w.U) put(out, v);
   }
   return out;
 }
@@ -96,6 +103,33 @@ TEST(ColumnRecord, EveryDeclaredFieldRoundTrips) {
     for (const elbow::eq::FibreField& f : elbow::eq::kFibreFields)
       EXPECT_EQ(back.points[j].*f.value, c.points[j].*f.value) << f.name;
   }
+  ASSERT_EQ(back.warm_states.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(back.warm_states[k].alpha_index, c.warm_states[k].alpha_index);
+    EXPECT_EQ(back.warm_states[k].U, c.warm_states[k].U);
+  }
+}
+
+TEST(ColumnRecord, NearestNodesFlagEachTargetsNearestNodeAndTheLowerOfATie) {
+  const std::vector<double> axis{10, 12, 14, 16, 30};
+  EXPECT_EQ(nearest_nodes(axis, {0, 13, 15.5, 100}), (std::vector<bool>{true, true, false, true, true}));
+  EXPECT_EQ(nearest_nodes(axis, {}), std::vector<bool>(5, false));
+  EXPECT_TRUE(nearest_nodes({}, {1.0}).empty());
+}
+
+TEST(ColumnRecord, AWarmStateOutsideTheColumnOrOfAnImpossibleSizeIsRefused) {
+  ColumnResult c = column(false, false);
+  c.warm_states = {{3, {1.0f}}};  // the column has 3 points: α index 3 is not one of them
+  EXPECT_THROW(decode_column(encode_column(c)), elbow::InputError);
+  c.warm_states = {{1, {1.0f, 2.0f}}};
+  std::string bytes = encode_column(c);
+  const std::int32_t huge = 1 << 30;  // the state's size field, 12 bytes from the end
+  std::memcpy(bytes.data() + bytes.size() - 12, &huge, sizeof huge);
+  EXPECT_THROW(decode_column(bytes), elbow::InputError);
+  const std::int32_t many = 4;  // more states than points: the count field, 20 bytes from the end
+  bytes = encode_column(c);
+  std::memcpy(bytes.data() + bytes.size() - 20, &many, sizeof many);
+  EXPECT_THROW(decode_column(bytes), elbow::InputError);
 }
 
 TEST(ColumnRecord, WithoutTheCompanionItsFieldsAreNeitherWrittenNorRead) {

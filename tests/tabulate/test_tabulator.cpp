@@ -81,6 +81,10 @@ void expect_identical(const elbow::eq::MuscleTable& a, const elbow::eq::MuscleTa
   EXPECT_EQ(a.n_elements, b.n_elements);
   ASSERT_EQ(a.fibre_stretch.size(), b.fibre_stretch.size());
   EXPECT_EQ(std::memcmp(a.fibre_stretch.data(), b.fibre_stretch.data(), a.fibre_stretch.size() * sizeof(float)), 0);
+  EXPECT_TRUE(same_bits(a.warm_state_node, b.warm_state_node));
+  EXPECT_EQ(a.warm_state_size, b.warm_state_size);
+  ASSERT_EQ(a.warm_state.size(), b.warm_state.size());
+  EXPECT_EQ(std::memcmp(a.warm_state.data(), b.warm_state.data(), a.warm_state.size() * sizeof(float)), 0);
 }
 
 }  // namespace
@@ -122,6 +126,28 @@ TEST_F(Tabulator, TableMatchesIndividualSolvesAndThreadCountDoesNotChangeABit) {
         EXPECT_NEAR(table.reaction_N(Eigen::Index(i * 3 + j), 2), s.reaction_N[2], 1e-6 * s.force_N + 1e-9);
         EXPECT_NEAR(table.fibre_stretch[(i * 3 + j) * s.fibre_stretch.size() + 7], s.fibre_stretch[7], 1e-5);
       }
+    }
+  }
+
+  // Warm-start states at the nodes nearest θ = 10°, 20°, … 150° (here every θ node) and α = 0,
+  // 0.2, … 1 (here 0 and 0.2), each the contact solve's state there: a model restarted at it
+  // re-converges on the table's force.
+  const elbow::eq::RowMatrixXi32 nodes =
+      (elbow::eq::RowMatrixXi32(6, 2) << 0, 0, 0, 2, 1, 0, 1, 2, 2, 0, 2, 2).finished();
+  for (int m = 0; m < 2; ++m) {
+    const auto& table = m == 0 ? t1.biceps : t1.triceps;
+    ASSERT_TRUE(same_bits(table.warm_state_node, nodes)) << table.warm_state_node;
+    MuscleModel restarted(model.config, elbow::kMuscleNames[std::size_t(m)]);
+    ASSERT_EQ(std::size_t(table.warm_state_size), std::size_t(restarted.solver().state().size()));
+    for (Eigen::Index k = 0; k < nodes.rows(); ++k) {
+      const Eigen::Index i = nodes(k, 0), j = nodes(k, 1);
+      const Eigen::VectorXd U = Eigen::Map<const Eigen::VectorXf>(
+          table.warm_state.data() + std::size_t(k) * std::size_t(table.warm_state_size), table.warm_state_size)
+                                    .cast<double>();
+      ASSERT_TRUE(restarted.restart_at(U, theta[std::size_t(i)], alpha[std::size_t(j)]));
+      const MuscleState s = restarted.solve(theta[std::size_t(i)], alpha[std::size_t(j)]);
+      ASSERT_TRUE(s.converged);
+      EXPECT_NEAR(s.force_N, table.force_N(i, j), 1e-7 * s.force_N + 1e-9) << m << " " << i << " " << j;
     }
   }
 }
