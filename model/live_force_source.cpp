@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -61,6 +62,19 @@ eq::BicubicSurface moment_jacobian_surface(const std::vector<double>& theta_deg,
   return eq::BicubicSurface(theta_deg, m.alpha, filled, eq::RowMatrixXu8::Ones(filled.rows(), filled.cols()));
 }
 
+// A table's warm-start states of one muscle, usable only by the model that made them.
+std::vector<WarmStart> warm_starts(const std::vector<double>& theta_deg, const eq::MuscleTable& m, bool model_matches) {
+  std::vector<WarmStart> out;
+  if (!model_matches) return out;
+  const auto size = std::size_t(m.warm_state_size);
+  for (Eigen::Index k = 0; k < m.warm_state_node.rows(); ++k) {
+    const auto i = std::size_t(m.warm_state_node(k, 0)), j = std::size_t(m.warm_state_node(k, 1));
+    const float* u = m.warm_state.data() + std::size_t(k) * size;
+    out.push_back({theta_deg.at(i), m.alpha.at(j), Eigen::Map<const Eigen::VectorXf>(u, Eigen::Index(size)).cast<double>()});
+  }
+  return out;
+}
+
 }  // namespace
 
 eq::RowMatrixXd fill_table_holes(const std::vector<double>& theta_deg, const std::vector<double>& alpha,
@@ -95,7 +109,9 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
                        moment_jacobian_surface(table.theta_deg, table.triceps)},
       model_(std::make_unique<const LoadedModel>(model)),
       levers_(model_levers(model.config, table.theta_deg)),
-      mode_(mode) {}
+      mode_(mode),
+      warm_{warm_starts(table.theta_deg, table.biceps, table_.model_hash_matches()),
+            warm_starts(table.theta_deg, table.triceps, table_.model_hash_matches())} {}
 
 LiveForceSource::LiveValues LiveForceSource::live_values(int muscle, double theta_deg, double alpha,
                                                           int* solves) const {
@@ -110,11 +126,38 @@ bool LiveForceSource::cached(int muscle, double theta_deg, double alpha) const {
   return cache_[std::size_t(muscle)].count({theta_deg, alpha}) > 0;
 }
 
+double LiveForceSource::load_steps(double theta_from_deg, double alpha_from, double theta_deg, double alpha) const {
+  const SolverConfig& s = model_->config.solver;
+  return std::abs(theta_deg - theta_from_deg) / s.max_theta_step_deg + std::abs(alpha - alpha_from) / s.max_alpha_step;
+}
+
+void LiveForceSource::start_near(int muscle, double theta_deg, double alpha) const {
+  auto& fe = muscles_[std::size_t(muscle)];
+  const WarmStart* best = nullptr;
+  double best_steps = load_steps(fe->theta_deg(), fe->alpha(), theta_deg, alpha) - kWarmRestartSteps;
+  for (const WarmStart& w : warm_[std::size_t(muscle)])
+    if (const double n = load_steps(w.theta_deg, w.alpha, theta_deg, alpha); n < best_steps) {
+      best = &w;
+      best_steps = n;
+    }
+  if (!best) return;
+  const std::string& name = kMuscleNames[std::size_t(muscle)];
+  if (best->U.size() != fe->solver().state().size())
+    throw InputError("the table's warm-start states of the " + name + " have " + std::to_string(best->U.size()) +
+                     " values, the model has " + std::to_string(fe->solver().state().size()) + " unknowns");
+  // A state that does not re-converge leaves the model without an equilibrium: start afresh.
+  if (!fe->restart_at(best->U, best->theta_deg, best->alpha)) fe = std::make_unique<MuscleModel>(model_->config, name);
+}
+
 MuscleState LiveForceSource::solve_muscle(int muscle, double theta_deg, double alpha) const {
   auto& fe = muscles_[std::size_t(muscle)];
   // contact as the tabulator solves it
   if (!fe) fe = std::make_unique<MuscleModel>(model_->config, kMuscleNames[std::size_t(muscle)]);
-  return fe->solve(theta_deg, alpha);
+  const auto start = std::chrono::steady_clock::now();
+  start_near(muscle, theta_deg, alpha);
+  MuscleState s = fe->solve(theta_deg, alpha);
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();  // with the restart
+  return s;
 }
 
 void LiveForceSource::count(const MuscleState& s, int* solves) const {

@@ -8,11 +8,13 @@
 // (its model_sha256 is not this model's), or a query off the grid — is solved live instead.
 // Live mode: every muscle sample is solved live (the table only supplies slopes and the grid).
 //
-// A live solve continues from that muscle's previous live state (MuscleModel continuation);
-// the first one starts from the stress-free reference (a cold solve, 3–10 s on the default mesh). The
-// table holds forces, not FE states, so it cannot warm-start the first one. Every live result
-// is cached by its exact (θ, α): the engine's re-evaluations at iterates it has already seen
-// (history rows, the reported state) cost no solve.
+// A live solve continues from that muscle's previous live state (MuscleModel continuation),
+// or from the table's warm-start state (docs/tabulate.md, "Warm-start states") that lies fewer
+// load steps away by at least kWarmRestartSteps; without either it starts from the stress-free
+// reference (a cold solve, 3–10 s on the default mesh). A table of another model, or one
+// without warm-start states (the paper's), warm-starts nothing. Every live result is cached by
+// its exact (θ, α): the engine's re-evaluations at iterates it has already seen (history rows,
+// the reported state) cost no solve.
 //
 // Derivatives of a live value are the table surface's (with unconverged nodes filled in
 // along θ): only a Jacobian approximation for Newton's steps and the reported slope; the
@@ -40,6 +42,16 @@
 #include "model/muscle_model.hpp"
 
 namespace elbow::model {
+
+// One of a table's warm-start states of a muscle, at its node.
+struct WarmStart {
+  double theta_deg, alpha;
+  Eigen::VectorXd U;
+};
+
+// What a restart at a warm-start state costs (a factorisation and Newton at the state), in
+// load steps of the model's [solver] limits: a warm-start state is taken only where it saves more.
+inline constexpr double kWarmRestartSteps = 0.5;
 
 class LiveForceSource final : public eq::ForceSource {
  public:
@@ -80,6 +92,10 @@ class LiveForceSource final : public eq::ForceSource {
   Attempt attempt(int muscle, double theta_deg, double alpha) const;
   // One muscle's FE solve; touches nothing but that muscle's model.
   MuscleState solve_muscle(int muscle, double theta_deg, double alpha) const;
+  // Load steps from (θ_from, α_from) to (θ, α): |Δθ| and |Δα| over the [solver] step limits.
+  double load_steps(double theta_from_deg, double alpha_from, double theta_deg, double alpha) const;
+  // Restarts the muscle's model at the warm-start state nearest (θ, α) where that saves load steps.
+  void start_near(int muscle, double theta_deg, double alpha) const;
   void count(const MuscleState& s, int* solves) const;
   // Caches a converged solve's values; throws elbow::NotConverged for one that did not converge.
   LiveValues keep(int muscle, double theta_deg, double alpha, const MuscleState& s) const;
@@ -96,6 +112,7 @@ class LiveForceSource final : public eq::ForceSource {
   Mode mode_;
   mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
   mutable std::array<std::map<std::pair<double, double>, LiveValues>, 2> cache_;  // (θ, α) → live values
+  std::array<std::vector<WarmStart>, 2> warm_;   // the table's, when it is this model's
   mutable int fe_solves_ = 0;
   mutable double fe_wall_s_ = 0.0;
 };

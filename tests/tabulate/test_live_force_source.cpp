@@ -166,10 +166,28 @@ TEST(LiveForceSource, ForeignModelHashSolvesEveryForceLiveAsADirectSolveWould) {
   EXPECT_NEAR(a.theta_deg, kTheta, 0.05);  // the same model: the table's root
 }
 
+// The coarse table without its warm-start states: live solves start from the stress-free reference.
+eq::ForceTable without_warm_states() {
+  eq::ForceTable t = coarse().table;
+  for (eq::MuscleTable* m : {&t.biceps, &t.triceps}) {
+    m->warm_state_node.resize(0, 2);
+    m->warm_state.clear();
+    m->warm_state_size = 0;
+  }
+  return t;
+}
+
+// The state of a table's k-th warm start of a muscle.
+Eigen::VectorXd warm_state(const eq::MuscleTable& m, Eigen::Index k) {
+  return Eigen::Map<const Eigen::VectorXf>(m.warm_state.data() + std::size_t(k) * std::size_t(m.warm_state_size),
+                                           m.warm_state_size)
+      .cast<double>();
+}
+
 // The two muscles of a sample are solved at once, each by its own model: the numbers are those
 // of two models solving the same sequence one after the other, to the last bit.
 TEST(LiveForceSource, BothMusclesAtOnceGiveTheNumbersOfOneAfterTheOther) {
-  const auto live = source(coarse().table, LiveForceSource::Mode::live);
+  const auto live = source(without_warm_states(), LiveForceSource::Mode::live);
   model::MuscleModel biceps(coarse().model.config, "biceps"), triceps(coarse().model.config, "triceps");
   for (const double theta : {kTheta, 64.0, 68.5}) {
     const eq::ForceSample s = live->evaluate(theta, kAlphaB, kAlphaT);
@@ -180,6 +198,34 @@ TEST(LiveForceSource, BothMusclesAtOnceGiveTheNumbersOfOneAfterTheOther) {
     EXPECT_EQ(s.triceps.value, t.force_N) << theta;
   }
   EXPECT_EQ(live->fe_solves(), 6);
+}
+
+// The first live solve of a muscle starts from the table's warm-start state nearest in load
+// steps (here its node (70°, 0.3), nearest to θ = 69°, α = 0.27), not from the stress-free
+// reference: the numbers are those of a model restarted there, the same equilibrium as a cold
+// solve, in fewer Newton iterations. A table of another model warm-starts nothing.
+TEST(LiveForceSource, FirstLiveSolveStartsFromTheNearestWarmState) {
+  const eq::MuscleTable& b = coarse().table.biceps;
+  // 62.5:70:2.5 × 0:0.3:0.1: the nodes nearest θ = 10°, …, 150° are 62.5° and 70°, those
+  // nearest α = 0, 0.2, …, 1 are 0, 0.2 and 0.3.
+  ASSERT_EQ(b.warm_state_node.rows(), 6);
+  ASSERT_EQ(b.warm_state_node(5, 0), 3);
+  ASSERT_EQ(b.warm_state_node(5, 1), 3);
+  const double theta = 69.0, alpha_b = 0.27;
+  const auto live = source(coarse().table, LiveForceSource::Mode::live);
+  const eq::ForceSample s = live->evaluate(theta, alpha_b, kAlphaT);
+  EXPECT_EQ(s.fe_solves, 2);
+
+  model::MuscleModel warm(coarse().model.config, "biceps"), cold(coarse().model.config, "biceps");
+  ASSERT_TRUE(warm.restart_at(warm_state(b, 5), 70.0, 0.3));
+  const model::MuscleState w = warm.solve(theta, alpha_b), c = cold.solve(theta, alpha_b);
+  ASSERT_TRUE(w.converged && c.converged);
+  EXPECT_EQ(s.biceps.value, w.force_N);
+  EXPECT_NEAR(w.force_N, c.force_N, 1e-9 * c.force_N);
+  EXPECT_LT(w.newton_iterations, c.newton_iterations);
+
+  const auto foreign = source(with_foreign_hash(), LiveForceSource::Mode::live);
+  EXPECT_EQ(foreign->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
 }
 
 TEST(LiveForceSource, UnconvergedNodeFallsBackForThatMuscleOnly) {
