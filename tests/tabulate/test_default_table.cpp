@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "common/domain.hpp"
 #include "equilibrium/table_file.hpp"
 #include "model/model_config.hpp"
 #include "model/muscle_model.hpp"
@@ -51,6 +52,17 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
   EXPECT_EQ(t.biceps.converged.cast<int>().sum(), 141 * 11);
   EXPECT_EQ(t.triceps.converged.cast<int>().sum(), 141 * 11);
   EXPECT_EQ(t.lever_arms.theta_deg.size(), 141u);
+  // Warm-start states for live solves at θ = 10°, 20°, …, 150° × α = 0, 0.2, …, 1 (docs/tabulate.md),
+  // each as long as the model's state.
+  for (int k = 0; k < 2; ++k) {
+    const auto& m = k == 0 ? t.biceps : t.triceps;
+    ASSERT_EQ(m.warm_state_node.rows(), 15 * 6);
+    EXPECT_EQ(m.warm_state_node(0, 0), 0);
+    EXPECT_EQ(m.warm_state_node(15 * 6 - 1, 0), 140);
+    EXPECT_EQ(m.warm_state_node(15 * 6 - 1, 1), 10);
+    const MuscleModel fe(model.config, elbow::kMuscleNames[std::size_t(k)]);
+    EXPECT_EQ(std::size_t(m.warm_state_size), std::size_t(fe.solver().state().size()));
+  }
 }
 
 // Three nodes from different segments and α, each solved cold from the stress-free state by
