@@ -351,14 +351,17 @@ class TableReader {
     return int(n_elements);
   }
 
-  // int32 [n, 2] nodes and float32 [n, size] states, n and size within the caps.
-  void warm_states(const std::string& g, MuscleTable& m) const {
+  // int32 [n, 2] nodes and float32 [n, size] states, n at most one per node, n · size within the cap.
+  void warm_states(const std::string& g, std::size_t n_nodes, MuscleTable& m) const {
     const std::string nodes = g + "warm_state_node", states = g + "warm_state";
     if (!has(nodes) && !has(states)) return;
     Dataset dn = open(nodes, H5T_INTEGER, 2);
     Dataset ds = open(states, H5T_FLOAT, 2);
     const hsize_t n = ds.dims[0], size = ds.dims[1];
-    if (n > hsize_t(kMaxAxisLength) * kMaxAxisLength || size > kMaxWarmStateValues || n * size > kMaxWarmStateValues)
+    if (n > n_nodes)
+      fail(label_, states + " declares " + std::to_string(n) + " states, more than the grid's " +
+                       std::to_string(n_nodes) + " nodes");
+    if (size > kMaxWarmStateValues || n * size > kMaxWarmStateValues)
       fail(label_, states + " declares " + dims_text(ds.dims) + " values, more than the cap of " +
                        std::to_string(kMaxWarmStateValues));
     expect_dims(dn, {n, 2}, nodes);
@@ -436,7 +439,7 @@ MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::si
     if (m.n_elements != 0 && n != m.n_elements) fail(r.label(), g + f.name + " has another element count than fibre_stretch");
     m.n_elements = n;
   }
-  r.warm_states(g, m);
+  r.warm_states(g, n_theta * n_alpha, m);
   return m;
 }
 
@@ -731,10 +734,12 @@ class Writer {
       }
     // One chunk per state, as for the fibre fields: a live solve reads one.
     if (m.warm_state_node.size() > 0 || !m.warm_state.empty()) {
-      const hsize_t n = hsize_t(m.warm_state_node.rows()), size = hsize_t(std::max(m.warm_state_size, 0));
-      dataset(g + "warm_state_node", {n, hsize_t(m.warm_state_node.cols())}, H5T_STD_I32LE, H5T_NATIVE_INT32,
-              m.warm_state_node.data());
-      dataset(g + "warm_state", {n, size}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, m.warm_state.data(), {1, size}, true);
+      // Each dataset's rows from its own data (a test table written unvalidated may disagree).
+      const hsize_t size = hsize_t(std::max(m.warm_state_size, 1));
+      dataset(g + "warm_state_node", {hsize_t(m.warm_state_node.rows()), hsize_t(m.warm_state_node.cols())},
+              H5T_STD_I32LE, H5T_NATIVE_INT32, m.warm_state_node.data());
+      dataset(g + "warm_state", {hsize_t(m.warm_state.size()) / size, size}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+              m.warm_state.data(), {1, size}, true);
     }
   }
 

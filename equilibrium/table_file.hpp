@@ -31,7 +31,7 @@ inline constexpr int kMaxMuscleElements = 2048;
 // shipped grid with fields holds 6 million), so the two caps above cannot multiply into more.
 inline constexpr std::size_t kMaxFibreValues = std::size_t(1) << 27;
 // Values of one muscle's warm-start states, n_states * state_size (the shipped table holds
-// 90 states of 4.9 thousand values each).
+// 90 states of 5 123 values each).
 inline constexpr std::size_t kMaxWarmStateValues = std::size_t(1) << 26;
 // Domain rules (docs/model.md §9) every table must satisfy, whatever its version.
 inline constexpr double kMaxTableTheta_deg = 180.0;

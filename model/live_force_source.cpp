@@ -66,7 +66,9 @@ eq::BicubicSurface moment_jacobian_surface(const std::vector<double>& theta_deg,
 std::vector<WarmStart> warm_starts(const std::vector<double>& theta_deg, const eq::MuscleTable& m, bool model_matches) {
   std::vector<WarmStart> out;
   if (!model_matches) return out;
-  const auto size = std::size_t(m.warm_state_size);
+  const auto size = std::size_t(std::max(m.warm_state_size, 0));
+  if (m.warm_state.size() != std::size_t(m.warm_state_node.rows()) * size)
+    throw InputError("the table's warm-start states do not match their nodes");
   for (Eigen::Index k = 0; k < m.warm_state_node.rows(); ++k) {
     const auto i = std::size_t(m.warm_state_node(k, 0)), j = std::size_t(m.warm_state_node(k, 1));
     const float* u = m.warm_state.data() + std::size_t(k) * size;
@@ -133,20 +135,31 @@ double LiveForceSource::load_steps(double theta_from_deg, double alpha_from, dou
 
 void LiveForceSource::start_near(int muscle, double theta_deg, double alpha) const {
   auto& fe = muscles_[std::size_t(muscle)];
-  const WarmStart* best = nullptr;
+  const std::vector<WarmStart>& warm = warm_[std::size_t(muscle)];
+  std::vector<bool>& failed = warm_failed_[std::size_t(muscle)];
+  failed.resize(warm.size(), false);
+  std::size_t best = warm.size();
   double best_steps = load_steps(fe->theta_deg(), fe->alpha(), theta_deg, alpha) - kWarmRestartSteps;
-  for (const WarmStart& w : warm_[std::size_t(muscle)])
-    if (const double n = load_steps(w.theta_deg, w.alpha, theta_deg, alpha); n < best_steps) {
-      best = &w;
+  for (std::size_t k = 0; k < warm.size(); ++k)
+    if (const double n = load_steps(warm[k].theta_deg, warm[k].alpha, theta_deg, alpha); !failed[k] && n < best_steps) {
+      best = k;
       best_steps = n;
     }
-  if (!best) return;
+  if (best == warm.size()) return;
+  const WarmStart& w = warm[best];
   const std::string& name = kMuscleNames[std::size_t(muscle)];
-  if (best->U.size() != fe->solver().state().size())
-    throw InputError("the table's warm-start states of the " + name + " have " + std::to_string(best->U.size()) +
+  if (w.U.size() != fe->solver().state().size())
+    throw InputError("the table's warm-start states of the " + name + " have " + std::to_string(w.U.size()) +
                      " values, the model has " + std::to_string(fe->solver().state().size()) + " unknowns");
-  // A state that does not re-converge leaves the model without an equilibrium: start afresh.
-  if (!fe->restart_at(best->U, best->theta_deg, best->alpha)) fe = std::make_unique<MuscleModel>(model_->config, name);
+  // The model's own state, to go back to if the warm-start state does not re-converge.
+  const Eigen::VectorXd U = fe->solver().state();
+  const double theta_was = fe->theta_deg(), alpha_was = fe->alpha();
+  if (fe->restart_at(w.U, w.theta_deg, w.alpha)) return;
+  failed[best] = true;  // never tried again
+  // At the stress-free posture a fresh model is that state exactly; elsewhere the last live
+  // equilibrium is restored (it converged there, so it does again, else start afresh).
+  const bool at_reference = theta_was == fe->stress_free_angle_deg() && alpha_was == 0.0;
+  if (at_reference || !fe->restart_at(U, theta_was, alpha_was)) fe = std::make_unique<MuscleModel>(model_->config, name);
 }
 
 MuscleState LiveForceSource::solve_muscle(int muscle, double theta_deg, double alpha) const {

@@ -94,7 +94,8 @@ class LiveForceSource final : public eq::ForceSource {
   MuscleState solve_muscle(int muscle, double theta_deg, double alpha) const;
   // Load steps from (θ_from, α_from) to (θ, α): |Δθ| and |Δα| over the [solver] step limits.
   double load_steps(double theta_from_deg, double alpha_from, double theta_deg, double alpha) const;
-  // Restarts the muscle's model at the warm-start state nearest (θ, α) where that saves load steps.
+  // Restarts the muscle's model at the warm-start state nearest (θ, α) where that saves load
+  // steps. One that does not re-converge is marked and the model goes back to its own state.
   void start_near(int muscle, double theta_deg, double alpha) const;
   void count(const MuscleState& s, int* solves) const;
   // Caches a converged solve's values; throws elbow::NotConverged for one that did not converge.
@@ -113,6 +114,7 @@ class LiveForceSource final : public eq::ForceSource {
   mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
   mutable std::array<std::map<std::pair<double, double>, LiveValues>, 2> cache_;  // (θ, α) → live values
   std::array<std::vector<WarmStart>, 2> warm_;   // the table's, when it is this model's
+  mutable std::array<std::vector<bool>, 2> warm_failed_;  // per state: did not re-converge, not tried again
   mutable int fe_solves_ = 0;
   mutable double fe_wall_s_ = 0.0;
 };

@@ -150,11 +150,15 @@ ColumnResult decode_column(std::string_view bytes) {
   const std::int32_t n_warm = r.get<std::int32_t>();
   if (n_warm < 0 || n_warm > n_points) throw InputError("column record has an invalid warm-state count");
   c.warm_states.resize(std::size_t(n_warm));
+  std::int32_t previous = -1;
   for (WarmState& w : c.warm_states) {
     w.alpha_index = r.get<std::int32_t>();
     const std::int32_t size = r.get<std::int32_t>();
-    if (w.alpha_index < 0 || w.alpha_index >= n_points || size < 0 || std::size_t(size) * sizeof(float) > bytes.size())
+    // α rising, all of one size (the model's state); that their points converged is the table's rule.
+    if (w.alpha_index <= previous || w.alpha_index >= n_points || size < 1 || std::size_t(size) * sizeof(float) > bytes.size() ||
+        (previous >= 0 && std::size_t(size) != c.warm_states.front().U.size()))
       throw InputError("column record has an invalid warm state");
+    previous = w.alpha_index;
     w.U.resize(std::size_t(size));
     r.take(w.U.data(), w.U.size() * sizeof(float));
   }

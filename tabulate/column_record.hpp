@@ -20,8 +20,8 @@ struct ColumnOutputs {
   bool no_contact = false;         // companion solves without contact (force, convergence)
   bool no_contact_fields = false;  // and their fibre stretch (implies no_contact)
 
-  // Nodes whose contact state the column keeps (docs/tabulate.md, "Warm-start states"): θ
-  // indices of the job's axis and α indices; empty: none.
+  // Nodes whose contact state the column keeps (docs/tabulate.md, "Warm-start states"): flags
+  // over the job's θ and α axes; empty: none.
   std::vector<bool> warm_theta, warm_alpha;
 
   bool carries(eq::Solve s) const { return s == eq::Solve::contact || no_contact; }  // the solve's values

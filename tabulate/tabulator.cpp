@@ -126,13 +126,13 @@ ColumnOutputs TabulationJob::outputs() const {
 
 std::string TabulationJob::checkpoint_header() const {
   std::ostringstream h;
-  // Version 9 (8 without warm-start states in its columns): columns come from segment chains (job_segments) walked away from each muscle's
+  // Version 9: columns come from segment chains (job_segments) walked away from each muscle's
   // stress-free posture θ_s at the highest α, each column descending, the rows at
   // α <= kSweepAlphaMax walked back in θ, a failed node retried from the next node outward at
   // its α and, failing that, solved cold from the stress-free state (passive in θ first, as
   // every cold solve); the companion without contact takes the contact state wherever that
-  // touches no bone. Other versions walked otherwise and give other numbers, so they are
-  // refused.
+  // touches no bone; column records carry the warm-start states. Another version walked
+  // otherwise or recorded otherwise, so it is refused.
   h << "elbow tabulate checkpoint 9\n"
     << "segment_columns = " << kSegmentColumns << ", chain at alpha max, columns descending, "
     << "alpha <= " << kSweepAlphaMax << " walked back, failed nodes retried from the outer neighbour, then cold, "

@@ -19,7 +19,7 @@
 namespace elbow::model {
 
 // A table keeps the contact solve's FE state at the job's nodes nearest to these (θ every 10°
-// of the model's range, α every 0.2: 90 states per muscle on the default grid), for live
+// over 10–150°, α every 0.2: 90 states per muscle on the default grid), for live
 // solves to start from (docs/tabulate.md, "Warm-start states").
 inline constexpr double kWarmStateTheta_deg[] = {10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150};
 inline constexpr double kWarmStateAlpha[] = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};

@@ -226,10 +226,16 @@ TEST(TableFile, RejectsWarmStatesOffTheGridUnconvergedOrNotFinite) {
   t = with_warm_states();
   t.triceps.warm_state[4] = std::numeric_limits<float>::infinity();
   expect_rejected(write_bad("warm_inf.h5", t), "/triceps/warm_state[1] is not finite");
-  TableWriteOptions without_nodes;
+  TableWriteOptions without_nodes, without_states;
   without_nodes.omit_datasets = {"/triceps/warm_state_node"};
   expect_rejected(write_bad("warm_alone.h5", with_warm_states(), without_nodes),
                   "missing dataset /triceps/warm_state_node");
+  without_states.omit_datasets = {"/triceps/warm_state"};
+  expect_rejected(write_bad("warm_nodes_alone.h5", with_warm_states(), without_states),
+                  "missing dataset /triceps/warm_state");
+  t = with_warm_states();
+  t.triceps.warm_state_node = (RowMatrixXi32(3, 2) << 2, 1, 5, 0, 6, 0).finished();  // three nodes, two states
+  expect_rejected(write_bad("warm_rows.h5", t), "/triceps/warm_state_node has shape 3x2, expected 2x2");
 }
 
 TEST(TableFile, RejectsMissingFileAndNonHdf5) {

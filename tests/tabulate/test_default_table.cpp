@@ -57,9 +57,10 @@ TEST(DefaultTable, WasMadeFromTheShippedModelOnThePapersGrid) {
   for (int k = 0; k < 2; ++k) {
     const auto& m = k == 0 ? t.biceps : t.triceps;
     ASSERT_EQ(m.warm_state_node.rows(), 15 * 6);
-    EXPECT_EQ(m.warm_state_node(0, 0), 0);
-    EXPECT_EQ(m.warm_state_node(15 * 6 - 1, 0), 140);
-    EXPECT_EQ(m.warm_state_node(15 * 6 - 1, 1), 10);
+    for (Eigen::Index r = 0; r < 15 * 6; ++r) {
+      EXPECT_EQ(m.warm_state_node(r, 0), 10 * (r / 6)) << r;  // θ = 10°, 20°, … (1° grid from 10°)
+      EXPECT_EQ(m.warm_state_node(r, 1), 2 * (r % 6)) << r;   // α = 0, 0.2, … (0.1 grid)
+    }
     const MuscleModel fe(model.config, elbow::kMuscleNames[std::size_t(k)]);
     EXPECT_EQ(std::size_t(m.warm_state_size), std::size_t(fe.solver().state().size()));
   }

@@ -226,6 +226,25 @@ TEST(LiveForceSource, FirstLiveSolveStartsFromTheNearestWarmState) {
 
   const auto foreign = source(with_foreign_hash(), LiveForceSource::Mode::live);
   EXPECT_EQ(foreign->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
+
+  // At 62.5° the state (62.5°, 0.3) is 0.37 load steps nearer than the live state at 69°:
+  // less than kWarmRestartSteps, so the solve continues from 69°.
+  const eq::ForceSample next = live->evaluate(62.5, alpha_b, kAlphaT);
+  EXPECT_EQ(next.biceps.value, warm.solve(62.5, alpha_b).force_N);
+}
+
+// A warm-start state that does not re-converge (here every biceps state scaled by 10³, which
+// inverts elements) is passed over: the solve goes cold, with a cold solve's numbers.
+TEST(LiveForceSource, AWarmStateThatDoesNotReconvergeFallsBackToTheColdSolve) {
+  eq::ForceTable t = coarse().table;
+  for (float& u : t.biceps.warm_state) u *= 1e3f;
+  const auto live = source(t, LiveForceSource::Mode::live);
+  const eq::ForceSample s = live->evaluate(69.0, 0.27, kAlphaT);
+  model::MuscleModel cold(coarse().model.config, "biceps");
+  const model::MuscleState c = cold.solve(69.0, 0.27);
+  ASSERT_TRUE(c.converged);
+  EXPECT_EQ(s.biceps.value, c.force_N);
+  EXPECT_EQ(live->evaluate(64.0, 0.27, kAlphaT).biceps.value, cold.solve(64.0, 0.27).force_N);
 }
 
 TEST(LiveForceSource, UnconvergedNodeFallsBackForThatMuscleOnly) {
