@@ -201,15 +201,30 @@ ForceTable with_warm_states() {
   return t;
 }
 
-TEST(TableFile, WarmStatesRoundTrip) {
-  const std::string path = scratch("warm.h5");
-  write_table(path, with_warm_states());
-  const ForceTable r = read_table(path);
-  EXPECT_EQ(r.triceps.warm_state_node, with_warm_states().triceps.warm_state_node);
-  EXPECT_EQ(r.triceps.warm_state_size, 3);
-  EXPECT_EQ(r.triceps.warm_state, with_warm_states().triceps.warm_state);
-  EXPECT_EQ(r.biceps.warm_state_node.size(), 0);
-  EXPECT_TRUE(r.biceps.warm_state.empty());
+TEST(TableFile, WarmStatesRoundTripInEitherVersion) {
+  for (const bool v1 : {false, true}) {
+    const std::string path = scratch(v1 ? "warm_v1.h5" : "warm.h5");
+    TableWriteOptions o;
+    o.legacy_v1 = v1;
+    ForceTable t = with_warm_states();
+    if (v1) t.schema_version = 1;
+    write_table(path, t, o);
+    const ForceTable r = read_table(path);
+    EXPECT_EQ(r.schema_version, v1 ? 1 : 2);
+    EXPECT_EQ(r.triceps.warm_state_node, with_warm_states().triceps.warm_state_node);
+    EXPECT_EQ(r.triceps.warm_state_size, 3);
+    EXPECT_EQ(r.triceps.warm_state, with_warm_states().triceps.warm_state);
+    EXPECT_EQ(r.biceps.warm_state_node.size(), 0);
+    EXPECT_TRUE(r.biceps.warm_state.empty());
+  }
+}
+
+// A file that declares more states than the grid has nodes is refused before anything is allocated.
+TEST(TableFile, RejectsMoreWarmStatesThanNodes) {
+  TableWriteOptions o;
+  o.huge_dataset = "/triceps/warm_state";  // declared 2^20 x 2^20, never written
+  expect_rejected(write_bad("warm_huge.h5", with_warm_states(), o),
+                  "/triceps/warm_state declares 1048576 states, more than the grid's 1551 nodes");
 }
 
 TEST(TableFile, RejectsWarmStatesOffTheGridUnconvergedOrNotFinite) {
