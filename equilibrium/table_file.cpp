@@ -157,8 +157,9 @@ void check_warm_states(const MuscleTable& m, std::size_t n_theta, const std::str
   const RowMatrixXi32& node = m.warm_state_node;
   if (node.size() == 0 && m.warm_state.empty()) return;
   const std::size_t n = std::size_t(node.rows());
-  if (node.cols() != 2 || n == 0 || m.warm_state_size < 1 ||
-      n * std::size_t(m.warm_state_size) > kMaxWarmStateValues || m.warm_state.size() != n * std::size_t(m.warm_state_size))
+  const std::size_t values = n * std::size_t(std::max(m.warm_state_size, 0));
+  if (node.cols() != 2 || n == 0 || m.warm_state_size < 1 || values > kMaxWarmStateValues ||
+      m.warm_state.size() != values)
     fail(label, g + "warm_state and " + g + "warm_state_node must come together, with shapes [n, size] and [n, 2]");
   const auto n_alpha = static_cast<std::int64_t>(m.alpha.size());
   std::int64_t previous = -1;

@@ -72,7 +72,8 @@ std::vector<WarmStart> warm_starts(const std::vector<double>& theta_deg, const e
   for (Eigen::Index k = 0; k < m.warm_state_node.rows(); ++k) {
     const auto i = std::size_t(m.warm_state_node(k, 0)), j = std::size_t(m.warm_state_node(k, 1));
     const float* u = m.warm_state.data() + std::size_t(k) * size;
-    out.push_back({theta_deg.at(i), m.alpha.at(j), Eigen::Map<const Eigen::VectorXf>(u, Eigen::Index(size)).cast<double>()});
+    const Eigen::Map<const Eigen::VectorXf> U(u, Eigen::Index(size));
+    out.push_back({theta_deg.at(i), m.alpha.at(j), U.cast<double>()});
   }
   return out;
 }
@@ -159,7 +160,8 @@ void LiveForceSource::start_near(int muscle, double theta_deg, double alpha) con
   // At the stress-free posture a fresh model is that state exactly; elsewhere the last live
   // equilibrium is restored (it converged there, so it does again, else start afresh).
   const bool at_reference = theta_was == fe->stress_free_angle_deg() && alpha_was == 0.0;
-  if (at_reference || !fe->restart_at(U, theta_was, alpha_was)) fe = std::make_unique<MuscleModel>(model_->config, name);
+  if (at_reference || !fe->restart_at(U, theta_was, alpha_was))
+    fe = std::make_unique<MuscleModel>(model_->config, name);
 }
 
 MuscleState LiveForceSource::solve_muscle(int muscle, double theta_deg, double alpha) const {

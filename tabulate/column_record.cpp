@@ -155,8 +155,9 @@ ColumnResult decode_column(std::string_view bytes) {
     w.alpha_index = r.get<std::int32_t>();
     const std::int32_t size = r.get<std::int32_t>();
     // α rising, all of one size (the model's state); that their points converged is the table's rule.
-    if (w.alpha_index <= previous || w.alpha_index >= n_points || size < 1 || std::size_t(size) * sizeof(float) > bytes.size() ||
-        (previous >= 0 && std::size_t(size) != c.warm_states.front().U.size()))
+    const bool same_size = previous < 0 || std::size_t(size) == c.warm_states.front().U.size();
+    if (w.alpha_index <= previous || w.alpha_index >= n_points || size < 1 ||
+        std::size_t(size) * sizeof(float) > bytes.size() || !same_size)
       throw InputError("column record has an invalid warm state");
     previous = w.alpha_index;
     w.U.resize(std::size_t(size));
