@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <stdexcept>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -352,10 +353,12 @@ class TableReader {
     return int(n_elements);
   }
 
+  bool has_warm_states(const std::string& g) const { return has(g + "warm_state_node") || has(g + "warm_state"); }
+
   // int32 [n, 2] nodes and float32 [n, size] states, n at most one per node, n · size within the cap.
   void warm_states(const std::string& g, std::size_t n_nodes, MuscleTable& m) const {
     const std::string nodes = g + "warm_state_node", states = g + "warm_state";
-    if (!has(nodes) && !has(states)) return;
+    if (!has_warm_states(g)) return;
     Dataset dn = open(nodes, H5T_INTEGER, 2);
     Dataset ds = open(states, H5T_FLOAT, 2);
     const hsize_t n = ds.dims[0], size = ds.dims[1];
@@ -428,7 +431,7 @@ void read_node_field(const TableReader& r, const Field& f, const std::string& g,
     out = f.width == 1 ? r.real_matrix(path, n_theta, n_alpha) : r.real_rows(path, n_theta, n_alpha, f.width);
 }
 
-MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::size_t n_theta) {
+MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::size_t n_theta, bool warm_states) {
   MuscleTable m;
   const std::string g = "/" + muscle + "/";
   m.alpha = r.axis(g + "alpha");
@@ -440,7 +443,7 @@ MuscleTable read_muscle(const TableReader& r, const std::string& muscle, std::si
     if (m.n_elements != 0 && n != m.n_elements) fail(r.label(), g + f.name + " has another element count than fibre_stretch");
     m.n_elements = n;
   }
-  r.warm_states(g, n_theta * n_alpha, m);
+  if (warm_states) r.warm_states(g, n_theta * n_alpha, m);
   return m;
 }
 
@@ -798,7 +801,16 @@ void validate_table(const ForceTable& t, const std::string& label) {
   check_lever_arms(t.lever_arms, t.theta_deg, label);
 }
 
-ForceTable read_table(const std::string& path) {
+namespace {
+
+// A table file opened for reading, with its root attributes read and checked.
+struct OpenedTable {
+  Handle file;
+  ForceTable header;  // schema .. model_config; no data
+  AttrResult lever_arm_source;  // taken after the lever-arm datasets, in read_table's check order
+};
+
+OpenedTable open_table(const std::string& path) {
   silence_hdf5();
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
@@ -823,13 +835,12 @@ ForceTable read_table(const std::string& path) {
   }
   if (variable_length) strings = read_string_attrs_isolated(path);
 
-  ForceTable t;
+  OpenedTable o{open_file(), {}, strings[5]};
+  ForceTable& t = o.header;
   t.schema = value_of(strings[0]);
   if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
-  Handle file = open_file();
-  const hid_t f = file.get();
   {
-    Handle root(H5Gopen2(f, "/", H5P_DEFAULT), H5Gclose);
+    Handle root(H5Gopen2(o.file.get(), "/", H5P_DEFAULT), H5Gclose);
     const double version = read_number_attr(root.get(), "schema_version", "/", path);
     check_version(version, path);
     t.schema_version = static_cast<int>(version);
@@ -840,24 +851,68 @@ ForceTable read_table(const std::string& path) {
   t.created_utc = value_of(strings[2]);
   t.generator = value_of(strings[3]);
   t.model_config = value_of(strings[4]);
+  return o;
+}
 
-  const TableReader r(f, path, t.schema_version);
+}  // namespace
+
+ForceTable read_table(const std::string& path, WarmStateRead warm) {
+  OpenedTable o = open_table(path);
+  ForceTable t = std::move(o.header);
+  const TableReader r(o.file.get(), path, t.schema_version);
+  const bool with_states = warm == WarmStateRead::with_table;
   t.theta_deg = r.axis("/grid/theta_deg");
-  t.biceps = read_muscle(r, "biceps", t.theta_deg.size());
-  t.triceps = read_muscle(r, "triceps", t.theta_deg.size());
+  t.biceps = read_muscle(r, "biceps", t.theta_deg.size(), with_states);
+  t.triceps = read_muscle(r, "triceps", t.theta_deg.size(), with_states);
   t.lever_arms.theta_deg = r.axis("/lever_arms/theta_deg");
   t.lever_arms.biceps_mm = r.vector("/lever_arms/biceps_mm", t.lever_arms.theta_deg.size());
   t.lever_arms.triceps_mm = r.vector("/lever_arms/triceps_mm", t.lever_arms.theta_deg.size());
   {
-    Handle la = open_object(f, "/lever_arms", path);
+    Handle la = open_object(o.file.get(), "/lever_arms", path);
     t.lever_arms.forearm_length_mm = read_number_attr(la.get(), "forearm_length_mm", "/lever_arms", path);
   }
-  t.lever_arms.source = value_of(strings[5]);
+  t.lever_arms.source = value_of(o.lever_arm_source);
+  if (!with_states && (r.has_warm_states("/biceps/") || r.has_warm_states("/triceps/")))
+    t.warm_states_left_in = path;
   validate_table(t, path);
   return t;
 }
 
+bool read_warm_states(const std::string& path, ForceTable& t) {
+  OpenedTable o = open_table(path);
+  const ForceTable& h = o.header;
+  // A file renamed over path since (a regenerated table) is another table: its states are not taken.
+  if (h.model_sha256 != t.model_sha256 || h.created_utc != t.created_utc || h.schema_version != t.schema_version)
+    return false;
+  const TableReader r(o.file.get(), path, h.schema_version);
+  if (r.axis("/grid/theta_deg") != t.theta_deg) return false;
+  for (MuscleTable* m : {&t.biceps, &t.triceps}) {
+    const std::string g = m == &t.biceps ? "/biceps/" : "/triceps/";
+    if (r.axis(g + "alpha") != m->alpha) return false;
+  }
+  std::array<MuscleTable, 2> read;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const MuscleTable& m = k == 0 ? t.biceps : t.triceps;
+    const std::string g = k == 0 ? "/biceps/" : "/triceps/";
+    read[k].alpha = m.alpha;
+    read[k].converged = m.converged;
+    r.warm_states(g, t.theta_deg.size() * m.alpha.size(), read[k]);
+    check_warm_states(read[k], t.theta_deg.size(), path, g);
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    MuscleTable& m = k == 0 ? t.biceps : t.triceps;
+    m.warm_state_node = std::move(read[k].warm_state_node);
+    m.warm_state_size = read[k].warm_state_size;
+    m.warm_state = std::move(read[k].warm_state);
+  }
+  t.warm_states_left_in.clear();
+  return true;
+}
+
 void write_table(const std::string& path, const ForceTable& t, const TableWriteOptions& options) {
+  // Written as it is, the table would lose its warm-start states without a word.
+  if (!t.warm_states_left_in.empty())
+    throw std::logic_error("write_table: the warm-start states are still in " + t.warm_states_left_in);
   silence_hdf5();
   check_output_path(path);
   if (options.validate) validate_table(t, path);

@@ -86,6 +86,9 @@ struct ForceTable {
   MuscleTable biceps;
   MuscleTable triceps;
   LeverArmTable lever_arms;
+  // The file whose warm-start states read_table(…, on_demand) did not read; empty otherwise.
+  // write_table refuses a table that still has states left in a file.
+  std::string warm_states_left_in;
 };
 
 // Throws elbow::InputError("<label>: <problem>") for the first violation of the schema: wrong
@@ -94,10 +97,20 @@ struct ForceTable {
 // implausible lever arms or forearm length.
 void validate_table(const ForceTable& table, const std::string& label);
 
+// When read_table reads the warm-start states: with the rest, or only when read_warm_states
+// asks. They are most of a shipped table's bytes (a read of 30 ms) and only a live solve uses them.
+enum class WarmStateRead { with_table, on_demand };
+
 // Reads and validates a schema-v1 or -v2 file: every dataset's type and declared shape are
 // checked against the grid before it is read, v2 data against its Fletcher-32 checksums.
-// Errors are one line naming the file, the dataset or attribute, and the problem.
-ForceTable read_table(const std::string& path);
+// Errors are one line naming the file, the dataset or attribute, and the problem. With
+// on_demand the warm-start states stay in the file (warm_states_left_in names it).
+ForceTable read_table(const std::string& path, WarmStateRead warm = WarmStateRead::with_table);
+
+// Reads into table, which read_table(path, on_demand) gave, the warm-start states it left in
+// path, checked as read_table checks them. False, and table unchanged, if path now holds
+// another table (model_sha256, created_utc or grid differ: a file renamed over it since).
+bool read_warm_states(const std::string& path, ForceTable& table);
 
 // The path of every dataset in a file, sorted. The file is opened, not validated: this lets tests
 // and tools check which datasets a writer produced.

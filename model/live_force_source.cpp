@@ -62,10 +62,9 @@ eq::BicubicSurface moment_jacobian_surface(const std::vector<double>& theta_deg,
   return eq::BicubicSurface(theta_deg, m.alpha, filled, eq::RowMatrixXu8::Ones(filled.rows(), filled.cols()));
 }
 
-// A table's warm-start states of one muscle, usable only by the model that made them.
-std::vector<WarmStart> warm_starts(const std::vector<double>& theta_deg, const eq::MuscleTable& m, bool model_matches) {
+// A table's warm-start states of one muscle.
+std::vector<WarmStart> warm_starts(const std::vector<double>& theta_deg, const eq::MuscleTable& m) {
   std::vector<WarmStart> out;
-  if (!model_matches) return out;
   const auto size = std::size_t(std::max(m.warm_state_size, 0));
   if (m.warm_state.size() != std::size_t(m.warm_state_node.rows()) * size)
     throw InputError("the table's warm-start states do not match their nodes");
@@ -112,14 +111,39 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
                        moment_jacobian_surface(table.theta_deg, table.triceps)},
       model_(std::make_unique<const LoadedModel>(model)),
       levers_(model_levers(model.config, table.theta_deg)),
-      mode_(mode),
-      warm_{warm_starts(table.theta_deg, table.biceps, table_.model_hash_matches()),
-            warm_starts(table.theta_deg, table.triceps, table_.model_hash_matches())} {}
+      mode_(mode) {
+  // States are usable only by the model that made them.
+  if (!table_.model_hash_matches()) return;
+  if (table.warm_states_left_in.empty()) {
+    warm_ = {warm_starts(table.theta_deg, table.biceps), warm_starts(table.theta_deg, table.triceps)};
+    return;
+  }
+  eq::ForceTable& w = warm_left_;
+  w.schema_version = table.schema_version;
+  w.model_sha256 = table.model_sha256;
+  w.created_utc = table.created_utc;
+  w.theta_deg = table.theta_deg;
+  w.warm_states_left_in = table.warm_states_left_in;
+  for (auto [from, to] : {std::pair{&table.biceps, &w.biceps}, std::pair{&table.triceps, &w.triceps}}) {
+    to->alpha = from->alpha;
+    to->converged = from->converged;
+  }
+}
+
+void LiveForceSource::take_warm_states() const {
+  if (warm_left_.warm_states_left_in.empty()) return;
+  const std::string path = warm_left_.warm_states_left_in;
+  // A file that holds another table now (replaced since) gives no states: its solves start cold.
+  if (eq::read_warm_states(path, warm_left_))
+    warm_ = {warm_starts(warm_left_.theta_deg, warm_left_.biceps), warm_starts(warm_left_.theta_deg, warm_left_.triceps)};
+  warm_left_ = {};
+}
 
 LiveForceSource::LiveValues LiveForceSource::live_values(int muscle, double theta_deg, double alpha,
                                                           int* solves) const {
   const auto& cache = cache_[std::size_t(muscle)];
   if (const auto hit = cache.find({theta_deg, alpha}); hit != cache.end()) return hit->second;
+  take_warm_states();
   const MuscleState s = solve_muscle(muscle, theta_deg, alpha);
   count(s, solves);
   return keep(muscle, theta_deg, alpha, s);
@@ -210,6 +234,7 @@ LiveForceSource::Attempt LiveForceSource::attempt(int muscle, double theta_deg, 
 
 void LiveForceSource::solve_both(double theta_deg, double alpha_b, double alpha_t, int* solves) const {
   if (cached(0, theta_deg, alpha_b) || cached(1, theta_deg, alpha_t)) return;  // live_values solves the other
+  take_warm_states();  // here, not on the two threads below
   std::future<Attempt> triceps;  // its destructor waits, whatever happens below
   if (std::thread::hardware_concurrency() >= 2) {
     try {

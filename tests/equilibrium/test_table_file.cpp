@@ -219,6 +219,56 @@ TEST(TableFile, WarmStatesRoundTripInEitherVersion) {
   }
 }
 
+// On demand, read_table leaves the states in the file and read_warm_states takes the same ones
+// later, but only while the file still holds that table; write_table refuses such a table.
+TEST(TableFile, WarmStatesReadOnDemandAreTheSameAndOnlyFromTheSameTable) {
+  const std::string path = scratch("warm_on_demand.h5");
+  write_table(path, with_warm_states());
+  const ForceTable whole = read_table(path);
+  EXPECT_TRUE(whole.warm_states_left_in.empty());
+  ForceTable t = read_table(path, WarmStateRead::on_demand);
+  EXPECT_EQ(t.warm_states_left_in, path);
+  EXPECT_EQ(t.triceps.warm_state_node.size(), 0);
+  EXPECT_TRUE(t.triceps.warm_state.empty());
+  EXPECT_EQ(t.triceps.force_N, whole.triceps.force_N);
+  EXPECT_THROW(write_table(scratch("warm_lost.h5"), t), std::logic_error);
+  const ForceTable before = t;
+  ASSERT_TRUE(read_warm_states(path, t));
+  EXPECT_TRUE(t.warm_states_left_in.empty());
+  EXPECT_EQ(t.triceps.warm_state_node, whole.triceps.warm_state_node);
+  EXPECT_EQ(t.triceps.warm_state_size, whole.triceps.warm_state_size);
+  EXPECT_EQ(t.triceps.warm_state, whole.triceps.warm_state);
+  EXPECT_EQ(t.biceps.warm_state_node.size(), 0);
+  // The same file renamed over by a table made at another time, or by another model.
+  for (const bool other_model : {false, true}) {
+    ForceTable replaced = with_warm_states();
+    (other_model ? replaced.model_sha256 : replaced.created_utc) = other_model ? std::string(64, 'e') : "2031-01-01T00:00:00Z";
+    write_table(path, replaced);
+    ForceTable left = before;
+    EXPECT_FALSE(read_warm_states(path, left)) << other_model;
+    EXPECT_EQ(left.warm_states_left_in, path);
+    EXPECT_TRUE(left.triceps.warm_state.empty());
+  }
+  // A table without states leaves nothing in its file.
+  const std::string plain = scratch("no_warm.h5");
+  write_table(plain, paper_table());
+  EXPECT_TRUE(read_table(plain, WarmStateRead::on_demand).warm_states_left_in.empty());
+}
+
+// A state that is malformed is refused when it is read, as read_table refuses it.
+TEST(TableFile, WarmStatesReadOnDemandAreChecked) {
+  ForceTable bad = with_warm_states();
+  bad.triceps.warm_state[4] = std::numeric_limits<float>::infinity();
+  const std::string path = write_bad("warm_on_demand_inf.h5", bad);
+  ForceTable t = read_table(path, WarmStateRead::on_demand);
+  try {
+    read_warm_states(path, t);
+    ADD_FAILURE() << "read_warm_states accepted a state that is not finite";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": /triceps/warm_state[1] is not finite");
+  }
+}
+
 // A file that declares more states than the grid has nodes is refused before anything is allocated.
 TEST(TableFile, RejectsMoreWarmStatesThanNodes) {
   TableWriteOptions o;

@@ -233,6 +233,32 @@ TEST(LiveForceSource, FirstLiveSolveStartsFromTheNearestWarmState) {
   EXPECT_EQ(next.biceps.value, warm.solve(62.5, alpha_b).force_N);
 }
 
+// A table read with its states left in the file (as every front end reads it) takes them at
+// the first live solve: the same numbers as the table read whole. A file that holds another
+// table by then gives none, and the solve goes cold.
+TEST(LiveForceSource, WarmStatesLeftInTheFileAreReadAtTheFirstLiveSolve) {
+  const double theta = 69.0, alpha_b = 0.27;
+  const auto whole = source(coarse().table, LiveForceSource::Mode::live);
+  const double warm_N = whole->evaluate(theta, alpha_b, kAlphaT).biceps.value;
+
+  const std::string path = scratch().file("coarse_on_demand.h5");
+  eq::write_table(path, coarse().table);
+  const eq::ForceTable left = eq::read_table(path, eq::WarmStateRead::on_demand);
+  ASSERT_EQ(left.warm_states_left_in, path);
+  ASSERT_TRUE(left.biceps.warm_state.empty());
+  EXPECT_EQ(source(left, LiveForceSource::Mode::live)->evaluate(theta, alpha_b, kAlphaT).biceps.value, warm_N);
+
+  const auto replaced_later = source(left, LiveForceSource::Mode::live);
+  eq::ForceTable other = coarse().table;
+  other.created_utc = "2031-01-01T00:00:00Z";
+  eq::write_table(path, other);
+  model::MuscleModel cold(coarse().model.config, "biceps");
+  const model::MuscleState c = cold.solve(theta, alpha_b);
+  ASSERT_TRUE(c.converged);
+  ASSERT_NE(c.force_N, warm_N);  // else the check below could not tell warm from cold
+  EXPECT_EQ(replaced_later->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
+}
+
 // A warm-start state that does not re-converge (here every biceps state scaled by 10³, which
 // inverts elements) is passed over: the solve goes cold, with a cold solve's numbers.
 TEST(LiveForceSource, AWarmStateThatDoesNotReconvergeFallsBackToTheColdSolve) {
