@@ -96,6 +96,8 @@ std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const Tabula
       why = "the old table has no no-contact solves";
     else if ((om.converged.array() == 0).all())
       why = "the old table did not compute it";
+    else if (om.warm_state_node.size() == 0)  // a full run keeps them; their live solves would start cold
+      why = "the old table has no warm-start states";
     if (why.empty()) {
       job.compute[std::size_t(m)] = false;
       say(name + " unchanged: copied from " + o.from_path);

@@ -405,6 +405,22 @@ TEST_F(Tabulator, OnlyChangedRecomputesJustTheChangedMuscle) {
   EXPECT_EQ(t.lever_arms.source, "model-geometry");
   EXPECT_EQ(t.model_sha256, load_model_config(new_model).sha256);
 
+  // An old table without warm-start states (made before tables kept them) cannot stand in.
+  elbow::eq::ForceTable stateless = old_table;
+  stateless.biceps.warm_state_node.resize(0, 2);
+  stateless.biceps.warm_state.clear();
+  stateless.biceps.warm_state_size = 0;
+  const std::string stateless_path = (dir_ / "stateless.h5").string();
+  elbow::eq::write_table(stateless_path, stateless);
+  TabulateOptions from_stateless = n;
+  from_stateless.out_path = (dir_ / "from_stateless.h5").string();
+  from_stateless.from_path = stateless_path;
+  const TabulateSummary r = run_tabulation(from_stateless);
+  EXPECT_EQ(r.columns_solved, 6u);
+  EXPECT_TRUE(r.copied_muscles.empty());
+  const auto u = elbow::eq::read_table(from_stateless.out_path);
+  EXPECT_EQ(u.biceps.warm_state_node, old_table.biceps.warm_state_node);
+
   // A solver change makes every muscle stale.
   std::string solver_changed = read_text(model_);
   solver_changed.replace(solver_changed.find("max_alpha_step = 0.5"), 20, "max_alpha_step = 0.4");
