@@ -259,6 +259,24 @@ TEST(LiveForceSource, WarmStatesLeftInTheFileAreReadAtTheFirstLiveSolve) {
   EXPECT_EQ(replaced_later->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
 }
 
+// Both muscles solved at once from states read on demand: each is the solve of its own model
+// restarted at its nearest state, biceps (70°, 0.3) and triceps (70°, 0.2), to the last bit.
+TEST(LiveForceSource, BothMusclesAtOnceStartFromTheStatesReadOnDemand) {
+  const std::string path = scratch().file("coarse_both.h5");
+  eq::write_table(path, coarse().table);
+  const auto live = source(eq::read_table(path, eq::WarmStateRead::on_demand), LiveForceSource::Mode::live);
+  const eq::ForceSample s = live->evaluate(69.0, 0.27, kAlphaT);
+  EXPECT_EQ(s.fe_solves, 2);
+  const eq::MuscleTable &b = coarse().table.biceps, &t = coarse().table.triceps;
+  ASSERT_EQ(t.warm_state_node(4, 0), 3);
+  ASSERT_EQ(t.warm_state_node(4, 1), 2);
+  model::MuscleModel biceps(coarse().model.config, "biceps"), triceps(coarse().model.config, "triceps");
+  ASSERT_TRUE(biceps.restart_at(warm_state(b, 5), 70.0, 0.3));
+  ASSERT_TRUE(triceps.restart_at(warm_state(t, 4), 70.0, 0.2));
+  EXPECT_EQ(s.biceps.value, biceps.solve(69.0, 0.27).force_N);
+  EXPECT_EQ(s.triceps.value, triceps.solve(69.0, kAlphaT).force_N);
+}
+
 // A warm-start state that does not re-converge (here every biceps state scaled by 10³, which
 // inverts elements) is passed over: the solve goes cold, with a cold solve's numbers.
 TEST(LiveForceSource, AWarmStateThatDoesNotReconvergeFallsBackToTheColdSolve) {
