@@ -338,7 +338,7 @@ void register_compare_command(CLI::App& app) {
     lo.tol_Nmm = f->tol_Nmm.value_or(kLiveTol_Nmm);
     if (!(lo.tol_Nmm > 0.0) || !std::isfinite(lo.tol_Nmm)) throw InputError("--tol must be > 0");
     const std::vector<SeriesStep> table5 = read_series(shipped_file(kTable5SeriesFile));
-    const ForceSetup setup = load_force_setup({f->table, f->model, true});
+    const ForceSetup setup = load_force_setup({f->table, f->model, true, eq::WarmStateRead::on_demand});
     const auto table = table_engine(setup);
     const PredictorCorrector live(table, live_engine(setup));
     // Refused before any FE solve: a table without hinge moments cannot give the continuum side.

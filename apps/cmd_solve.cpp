@@ -97,7 +97,8 @@ SolveOptions options_from(const CommonFlags& f) {
 
 // What a `solve` runs on, from its flags.
 SolveBackend backend_from(const CommonFlags& f) {
-  return SolveBackend(load_force_setup({f.table, f.model, f.live}), {f.live, f.no_live_fallback, f.beyond_grid});
+  return SolveBackend(load_force_setup({f.table, f.model, f.live, eq::WarmStateRead::on_demand}),
+                      {f.live, f.no_live_fallback, f.beyond_grid});
 }
 
 void print_text(const Answer& a) {

@@ -26,7 +26,7 @@ ForceSetup load_force_setup(const ForceSetupRequest& request) {
     throw InputError("no --table given and the default table " + setup.table_path +
                      " is missing; write it with `elbow tabulate --out FILE` (scripts/make_default_table.sh in the "
                      "source tree), or give --table FILE");
-  setup.table = eq::read_table(setup.table_path, eq::WarmStateRead::on_demand);  // a live solve reads them
+  setup.table = eq::read_table(setup.table_path, request.warm_states);
 
   const bool use_default_model = request.model.empty() && (setup.default_table || request.require_model);
   setup.model_path = use_default_model ? model::default_model_path() : request.model;

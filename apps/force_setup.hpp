@@ -21,6 +21,10 @@ struct ForceSetupRequest {
   std::string table;          // empty: the shipped default
   std::string model;          // empty: see above
   bool require_model = false; // --live, compare: a live model must exist (default model if none given)
+  // One-shot commands (`elbow solve`, `elbow compare`) leave the warm-start states in the file
+  // until a live solve needs them; long-lived users (the service, the Python module) read them
+  // with the table, so that a reload validates everything and no worker thread reads HDF5.
+  eq::WarmStateRead warm_states = eq::WarmStateRead::with_table;
 };
 
 struct ForceSetup {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <type_traits>
@@ -835,10 +836,11 @@ OpenedTable open_table(const std::string& path) {
   }
   if (variable_length) strings = read_string_attrs_isolated(path);
 
+  const std::string schema = value_of(strings[0]);
+  if (schema != kTableSchema) fail(path, "schema is \"" + schema + "\", expected \"" + kTableSchema + "\"");
   OpenedTable o{open_file(), {}, strings[5]};
   ForceTable& t = o.header;
-  t.schema = value_of(strings[0]);
-  if (t.schema != kTableSchema) fail(path, "schema is \"" + t.schema + "\", expected \"" + kTableSchema + "\"");
+  t.schema = schema;
   {
     Handle root(H5Gopen2(o.file.get(), "/", H5P_DEFAULT), H5Gclose);
     const double version = read_number_attr(root.get(), "schema_version", "/", path);
@@ -879,28 +881,34 @@ ForceTable read_table(const std::string& path, WarmStateRead warm) {
 }
 
 bool read_warm_states(const std::string& path, ForceTable& t) {
-  OpenedTable o = open_table(path);
+  // A path that holds no table any more (removed, or renamed over by another file) has no
+  // states of this one; nor has another table renamed over it (a regenerated one).
+  std::optional<OpenedTable> opened;
+  try {
+    opened.emplace(open_table(path));
+  } catch (const InputError&) {
+    return false;
+  }
+  const OpenedTable& o = *opened;
   const ForceTable& h = o.header;
-  // A file renamed over path since (a regenerated table) is another table: its states are not taken.
   if (h.model_sha256 != t.model_sha256 || h.created_utc != t.created_utc || h.schema_version != t.schema_version)
     return false;
   const TableReader r(o.file.get(), path, h.schema_version);
+  const std::array<std::pair<MuscleTable*, std::string>, 2> muscles{{{&t.biceps, "/biceps/"}, {&t.triceps, "/triceps/"}}};
   if (r.axis("/grid/theta_deg") != t.theta_deg) return false;
-  for (MuscleTable* m : {&t.biceps, &t.triceps}) {
-    const std::string g = m == &t.biceps ? "/biceps/" : "/triceps/";
+  for (const auto& [m, g] : muscles)
     if (r.axis(g + "alpha") != m->alpha) return false;
-  }
+  // Both muscles read and checked before either is changed: on a throw, t is as it was.
   std::array<MuscleTable, 2> read;
   for (std::size_t k = 0; k < 2; ++k) {
-    const MuscleTable& m = k == 0 ? t.biceps : t.triceps;
-    const std::string g = k == 0 ? "/biceps/" : "/triceps/";
-    read[k].alpha = m.alpha;
-    read[k].converged = m.converged;
-    r.warm_states(g, t.theta_deg.size() * m.alpha.size(), read[k]);
+    const auto& [m, g] = muscles[k];
+    read[k].alpha = m->alpha;
+    read[k].converged = m->converged;
+    r.warm_states(g, t.theta_deg.size() * m->alpha.size(), read[k]);
     check_warm_states(read[k], t.theta_deg.size(), path, g);
   }
   for (std::size_t k = 0; k < 2; ++k) {
-    MuscleTable& m = k == 0 ? t.biceps : t.triceps;
+    MuscleTable& m = *muscles[k].first;
     m.warm_state_node = std::move(read[k].warm_state_node);
     m.warm_state_size = read[k].warm_state_size;
     m.warm_state = std::move(read[k].warm_state);

@@ -1,8 +1,8 @@
 #pragma once
 // Force table file (docs/model.md §9; docs/equilibrium.md, "Table file"): a plain in-memory
-// ForceTable and the only two functions that touch the HDF5 files. write_table() is the only
-// code that creates table files (schema version 2), read_table() the only code that opens them
-// (versions 1 and 2); HDF5 itself stays inside table_file.cpp.
+// ForceTable and the only functions that touch the HDF5 files. write_table() is the only code
+// that creates table files (schema version 2), read_table() and read_warm_states() the only
+// code that reads them (versions 1 and 2); HDF5 itself stays inside table_file.cpp.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -108,8 +108,9 @@ enum class WarmStateRead { with_table, on_demand };
 ForceTable read_table(const std::string& path, WarmStateRead warm = WarmStateRead::with_table);
 
 // Reads into table, which read_table(path, on_demand) gave, the warm-start states it left in
-// path, checked as read_table checks them. False, and table unchanged, if path now holds
-// another table (model_sha256, created_utc or grid differ: a file renamed over it since).
+// path, checked as read_table checks them (InputError, table unchanged, for a state that
+// fails). False, and table unchanged, if path no longer holds that table: removed, or renamed
+// over by another file or by another table (model_sha256, created_utc or grid differ).
 bool read_warm_states(const std::string& path, ForceTable& table);
 
 // The path of every dataset in a file, sorted. The file is opened, not validated: this lets tests

@@ -118,7 +118,7 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
     warm_ = {warm_starts(table.theta_deg, table.biceps), warm_starts(table.theta_deg, table.triceps)};
     return;
   }
-  eq::ForceTable& w = warm_left_;
+  eq::ForceTable& w = pending_warm_;
   w.schema_version = table.schema_version;
   w.model_sha256 = table.model_sha256;
   w.created_utc = table.created_utc;
@@ -131,12 +131,16 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
 }
 
 void LiveForceSource::take_warm_states() const {
-  if (warm_left_.warm_states_left_in.empty()) return;
-  const std::string path = warm_left_.warm_states_left_in;
-  // A file that holds another table now (replaced since) gives no states: its solves start cold.
-  if (eq::read_warm_states(path, warm_left_))
-    warm_ = {warm_starts(warm_left_.theta_deg, warm_left_.biceps), warm_starts(warm_left_.theta_deg, warm_left_.triceps)};
-  warm_left_ = {};
+  if (pending_warm_.warm_states_left_in.empty()) return;
+  // Into a copy: a state that fails its checks throws here at every live solve, not once.
+  eq::ForceTable t = pending_warm_;
+  // A path that no longer holds the table (removed or replaced since) gives no states: its
+  // solves start cold.
+  if (eq::read_warm_states(t.warm_states_left_in, t)) {
+    std::array<std::vector<WarmStart>, 2> w{warm_starts(t.theta_deg, t.biceps), warm_starts(t.theta_deg, t.triceps)};
+    warm_ = std::move(w);
+  }
+  pending_warm_ = {};
 }
 
 LiveForceSource::LiveValues LiveForceSource::live_values(int muscle, double theta_deg, double alpha,

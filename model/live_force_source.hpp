@@ -13,11 +13,12 @@
 // load steps away by at least kWarmRestartSteps; without either it starts from the stress-free
 // reference (a cold solve, 3–10 s on the default mesh). A table of another model, or one
 // without warm-start states (the paper's), warm-starts nothing. A table read with its states
-// left in the file (eq::WarmStateRead::on_demand) has them read at the first live solve, and
-// only if the file still holds that table (eq::read_warm_states); a query the table answers
-// never reads them. Every live result is cached by
-// its exact (θ, α): the engine's re-evaluations at iterates it has already seen (history rows,
-// the reported state) cost no solve.
+// left in the file (eq::WarmStateRead::on_demand) has them read just before the first live
+// solve, from the file if it still holds that table (eq::read_warm_states; else the solves
+// start cold); a state that fails its checks is an InputError at every live solve. A query
+// the table answers never reads them. Every live result is cached by its exact (θ, α): the
+// engine's re-evaluations at iterates it has already seen (history rows, the reported state)
+// cost no solve.
 //
 // Derivatives of a live value are the table surface's (with unconverged nodes filled in
 // along θ): only a Jacobian approximation for Newton's steps and the reported slope; the
@@ -100,7 +101,8 @@ class LiveForceSource final : public eq::ForceSource {
   // Restarts the muscle's model at the warm-start state nearest (θ, α) where that saves load
   // steps. One that does not re-converge is marked and the model goes back to its own state.
   void start_near(int muscle, double theta_deg, double alpha) const;
-  // Reads the warm-start states left in the table's file, once; before any solve starts.
+  // Reads the warm-start states left in the table's file before the first solve (again after a
+  // throw, so that every live solve reports it).
   void take_warm_states() const;
   void count(const MuscleState& s, int* solves) const;
   // Caches a converged solve's values; throws elbow::NotConverged for one that did not converge.
@@ -121,7 +123,7 @@ class LiveForceSource final : public eq::ForceSource {
   mutable std::array<std::vector<WarmStart>, 2> warm_;  // the table's, when it is this model's
   // The table's file name, grid and converged flags while its warm-start states are still in
   // the file (read_warm_states checks them); the default table once they are taken.
-  mutable eq::ForceTable warm_left_;
+  mutable eq::ForceTable pending_warm_;
   mutable std::array<std::vector<bool>, 2> warm_failed_;  // per state: did not re-converge, not tried again
   mutable int fe_solves_ = 0;
   mutable double fe_wall_s_ = 0.0;

@@ -51,6 +51,20 @@ TabulationJob make_job(const TabulateOptions& o) {
 
 bool same_axis(const std::vector<double>& a, const std::vector<double>& b) { return a == b; }
 
+// True if m (on the job's grid) lacks a warm-start state that a full run would store: one at
+// a node the job keeps a state of (ColumnOutputs::carries_warm_state) where m converged.
+bool lacks_warm_states(const eq::MuscleTable& m, const ColumnOutputs& out) {
+  std::vector<bool> has(std::size_t(m.converged.size()), false);
+  for (Eigen::Index k = 0; k < m.warm_state_node.rows(); ++k)
+    has[std::size_t(m.warm_state_node(k, 0) * m.converged.cols() + m.warm_state_node(k, 1))] = true;
+  for (Eigen::Index i = 0; i < m.converged.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.converged.cols(); ++j)
+      if (out.carries_warm_state(int(i), std::size_t(j)) && m.converged(i, j) == 1 &&
+          !has[std::size_t(i * m.converged.cols() + j)])
+        return true;
+  return false;
+}
+
 // --only-changed: narrows job.compute to what the model change requires and returns the old
 // table whose other muscles are copied. Explains its decision on stderr.
 std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const TabulateOptions& o) {
@@ -96,8 +110,8 @@ std::optional<eq::ForceTable> plan_only_changed(TabulationJob& job, const Tabula
       why = "the old table has no no-contact solves";
     else if ((om.converged.array() == 0).all())
       why = "the old table did not compute it";
-    else if (om.warm_state_node.size() == 0)  // a full run keeps them; their live solves would start cold
-      why = "the old table has no warm-start states";
+    else if (lacks_warm_states(om, job.outputs()))  // else that muscle's live solves would start cold
+      why = "the old table lacks warm-start states";
     if (why.empty()) {
       job.compute[std::size_t(m)] = false;
       say(name + " unchanged: copied from " + o.from_path);

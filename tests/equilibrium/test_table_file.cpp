@@ -235,19 +235,31 @@ TEST(TableFile, WarmStatesReadOnDemandAreTheSameAndOnlyFromTheSameTable) {
   const ForceTable before = t;
   ASSERT_TRUE(read_warm_states(path, t));
   EXPECT_TRUE(t.warm_states_left_in.empty());
+  ASSERT_EQ(t.triceps.warm_state_node.rows(), whole.triceps.warm_state_node.rows());
   EXPECT_EQ(t.triceps.warm_state_node, whole.triceps.warm_state_node);
   EXPECT_EQ(t.triceps.warm_state_size, whole.triceps.warm_state_size);
   EXPECT_EQ(t.triceps.warm_state, whole.triceps.warm_state);
   EXPECT_EQ(t.biceps.warm_state_node.size(), 0);
-  // The same file renamed over by a table made at another time, or by another model.
-  for (const bool other_model : {false, true}) {
-    ForceTable replaced = with_warm_states();
-    (other_model ? replaced.model_sha256 : replaced.created_utc) = other_model ? std::string(64, 'e') : "2031-01-01T00:00:00Z";
-    write_table(path, replaced);
+  // The path renamed over by a table made at another time, by another model's, by a table on
+  // another grid, by a file that is no table, or removed: no states, the table unchanged.
+  ForceTable later = with_warm_states(), other_model = with_warm_states(), other_grid = with_warm_states();
+  later.created_utc = "2031-01-01T00:00:00Z";
+  other_model.model_sha256 = std::string(64, 'e');
+  other_grid.triceps.alpha.back() = 0.95;
+  const std::vector<std::pair<const char*, const ForceTable*>> replacements{
+      {"later", &later}, {"other model", &other_model}, {"other grid", &other_grid}, {"no table", nullptr},
+      {"removed", nullptr}};
+  for (const auto& [what, table] : replacements) {
+    if (table) {
+      write_table(path, *table);
+    } else {
+      std::filesystem::remove(path);
+      if (std::string(what) == "no table") std::ofstream(path) << "not a table\n";
+    }
     ForceTable left = before;
-    EXPECT_FALSE(read_warm_states(path, left)) << other_model;
-    EXPECT_EQ(left.warm_states_left_in, path);
-    EXPECT_TRUE(left.triceps.warm_state.empty());
+    EXPECT_FALSE(read_warm_states(path, left)) << what;
+    EXPECT_EQ(left.warm_states_left_in, path) << what;
+    EXPECT_TRUE(left.triceps.warm_state.empty()) << what;
   }
   // A table without states leaves nothing in its file.
   const std::string plain = scratch("no_warm.h5");
@@ -267,6 +279,9 @@ TEST(TableFile, WarmStatesReadOnDemandAreChecked) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": /triceps/warm_state[1] is not finite");
   }
+  EXPECT_EQ(t.warm_states_left_in, path);  // unchanged, so a later read fails the same way
+  EXPECT_TRUE(t.triceps.warm_state.empty());
+  EXPECT_EQ(t.triceps.warm_state_node.size(), 0);
 }
 
 // A file that declares more states than the grid has nodes is refused before anything is allocated.

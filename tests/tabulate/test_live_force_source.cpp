@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <numbers>
 
@@ -257,6 +258,20 @@ TEST(LiveForceSource, WarmStatesLeftInTheFileAreReadAtTheFirstLiveSolve) {
   ASSERT_TRUE(c.converged);
   ASSERT_NE(c.force_N, warm_N);  // else the check below could not tell warm from cold
   EXPECT_EQ(replaced_later->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
+  const auto removed_later = source(eq::read_table(path, eq::WarmStateRead::on_demand), LiveForceSource::Mode::live);
+  std::filesystem::remove(path);
+  EXPECT_EQ(removed_later->evaluate(theta, alpha_b, kAlphaT).biceps.value, c.force_N);
+
+  // A state that fails its checks is bad input at every live solve, not a cold start.
+  eq::ForceTable bad = coarse().table;
+  bad.triceps.warm_state[7] = std::numeric_limits<float>::quiet_NaN();
+  eq::TableWriteOptions unchecked;
+  unchecked.validate = false;
+  eq::write_table(path, bad, unchecked);
+  const auto broken = source(eq::read_table(path, eq::WarmStateRead::on_demand), LiveForceSource::Mode::live);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_THROW(broken->evaluate(theta, alpha_b, kAlphaT), InputError) << k;
+  EXPECT_EQ(broken->fe_solves(), 0);
 }
 
 // Both muscles solved at once from states read on demand: each is the solve of its own model

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <limits>
 #include <regex>
 #include <set>
 #include <thread>
@@ -405,7 +406,7 @@ TEST_F(Tabulator, OnlyChangedRecomputesJustTheChangedMuscle) {
   EXPECT_EQ(t.lever_arms.source, "model-geometry");
   EXPECT_EQ(t.model_sha256, load_model_config(new_model).sha256);
 
-  // An old table without warm-start states (made before tables kept them) cannot stand in.
+  // An old table without the warm-start states a full run stores cannot stand in.
   elbow::eq::ForceTable stateless = old_table;
   stateless.biceps.warm_state_node.resize(0, 2);
   stateless.biceps.warm_state.clear();
@@ -419,7 +420,19 @@ TEST_F(Tabulator, OnlyChangedRecomputesJustTheChangedMuscle) {
   EXPECT_EQ(r.columns_solved, 6u);
   EXPECT_TRUE(r.copied_muscles.empty());
   const auto u = elbow::eq::read_table(from_stateless.out_path);
+  ASSERT_EQ(u.biceps.warm_state_node.rows(), old_table.biceps.warm_state_node.rows());
   EXPECT_EQ(u.biceps.warm_state_node, old_table.biceps.warm_state_node);
+  // Where the old table has no state because those nodes did not converge, a full run would
+  // store none either: the muscle is copied.
+  elbow::eq::ForceTable unconverged = stateless;
+  for (Eigen::Index k = 0; k < old_table.biceps.warm_state_node.rows(); ++k) {
+    const Eigen::Index i = old_table.biceps.warm_state_node(k, 0), j = old_table.biceps.warm_state_node(k, 1);
+    unconverged.biceps.converged(i, j) = 0;
+    unconverged.biceps.force_N(i, j) = std::numeric_limits<double>::quiet_NaN();
+  }
+  elbow::eq::write_table(stateless_path, unconverged);
+  from_stateless.out_path = (dir_ / "from_unconverged.h5").string();
+  EXPECT_EQ(run_tabulation(from_stateless).copied_muscles, std::vector<std::string>{"biceps"});
 
   // A solver change makes every muscle stale.
   std::string solver_changed = read_text(model_);
