@@ -917,6 +917,20 @@ bool read_warm_states(const std::string& path, ForceTable& t) {
   return true;
 }
 
+ForceTable warm_state_request(const ForceTable& t) {
+  ForceTable r;
+  r.schema_version = t.schema_version;
+  r.model_sha256 = t.model_sha256;
+  r.created_utc = t.created_utc;
+  r.theta_deg = t.theta_deg;
+  r.warm_states_left_in = t.warm_states_left_in;
+  for (auto [from, to] : {std::pair{&t.biceps, &r.biceps}, std::pair{&t.triceps, &r.triceps}}) {
+    to->alpha = from->alpha;
+    to->converged = from->converged;
+  }
+  return r;
+}
+
 void write_table(const std::string& path, const ForceTable& t, const TableWriteOptions& options) {
   // Written as it is, the table would lose its warm-start states without a word.
   if (!t.warm_states_left_in.empty())

@@ -112,6 +112,10 @@ ForceTable read_table(const std::string& path, WarmStateRead warm = WarmStateRea
 // fails). False, and table unchanged, if path no longer holds that table: removed, or renamed
 // over by another file or by another table (model_sha256, created_utc or grid differ).
 bool read_warm_states(const std::string& path, ForceTable& table);
+// What read_warm_states needs of such a table, without its data: the header, the grid, the
+// converged flags and warm_states_left_in. For a holder of the states to come that need not
+// keep the whole table.
+ForceTable warm_state_request(const ForceTable& table);
 
 // The path of every dataset in a file, sorted. The file is opened, not validated: this lets tests
 // and tools check which datasets a writer produced.

@@ -118,16 +118,7 @@ LiveForceSource::LiveForceSource(const eq::ForceTable& table, const LoadedModel&
     warm_ = {warm_starts(table.theta_deg, table.biceps), warm_starts(table.theta_deg, table.triceps)};
     return;
   }
-  eq::ForceTable& w = pending_warm_;
-  w.schema_version = table.schema_version;
-  w.model_sha256 = table.model_sha256;
-  w.created_utc = table.created_utc;
-  w.theta_deg = table.theta_deg;
-  w.warm_states_left_in = table.warm_states_left_in;
-  for (auto [from, to] : {std::pair{&table.biceps, &w.biceps}, std::pair{&table.triceps, &w.triceps}}) {
-    to->alpha = from->alpha;
-    to->converged = from->converged;
-  }
+  pending_warm_ = eq::warm_state_request(table);
 }
 
 void LiveForceSource::take_warm_states() const {

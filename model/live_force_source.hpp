@@ -121,8 +121,8 @@ class LiveForceSource final : public eq::ForceSource {
   mutable std::array<std::unique_ptr<MuscleModel>, 2> muscles_;  // built on first use
   mutable std::array<std::map<std::pair<double, double>, LiveValues>, 2> cache_;  // (θ, α) → live values
   mutable std::array<std::vector<WarmStart>, 2> warm_;  // the table's, when it is this model's
-  // The table's file name, grid and converged flags while its warm-start states are still in
-  // the file (read_warm_states checks them); the default table once they are taken.
+  // eq::warm_state_request of the table while its warm-start states are still in the file;
+  // the default table once they are taken.
   mutable eq::ForceTable pending_warm_;
   mutable std::array<std::vector<bool>, 2> warm_failed_;  // per state: did not re-converge, not tried again
   mutable int fe_solves_ = 0;

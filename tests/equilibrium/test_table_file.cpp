@@ -232,6 +232,10 @@ TEST(TableFile, WarmStatesReadOnDemandAreTheSameAndOnlyFromTheSameTable) {
   EXPECT_TRUE(t.triceps.warm_state.empty());
   EXPECT_EQ(t.triceps.force_N, whole.triceps.force_N);
   EXPECT_THROW(write_table(scratch("warm_lost.h5"), t), std::logic_error);
+  ForceTable request = warm_state_request(t);  // no data, enough to read the states into
+  EXPECT_EQ(request.triceps.force_N.size(), 0);
+  ASSERT_TRUE(read_warm_states(path, request));
+  EXPECT_EQ(request.triceps.warm_state, whole.triceps.warm_state);
   const ForceTable before = t;
   ASSERT_TRUE(read_warm_states(path, t));
   EXPECT_TRUE(t.warm_states_left_in.empty());
